@@ -1,0 +1,218 @@
+"""The one typed configuration tree of the benchmark.
+
+Every node is a frozen, keyword-only dataclass validated on construction: a bad value raises
+``ValueError`` naming the field, the value and what is allowed. Derived values are
+properties. ``SwarmConfig.from_kwargs`` maps the PettingZoo keyword names onto the tree.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
+
+from . import crazyflie as cf
+
+SCENARIOS = ("random_goals", "same_goal", "mix")
+MAX_DRONES = 128
+
+#: Reward terms in the order they are reported, with the paper's weights (FACTS.md). The
+#: five shaped terms are further multiplied by ``RewardConfig.shaping_scale``.
+DEFAULT_REWARD_WEIGHTS = MappingProxyType({
+    "distance": 1.0,
+    "effort": 0.05,
+    "floor": 1.0,
+    "orientation": 1.0,
+    "spin": 0.1,
+    "proximity": 0.04,
+    "drone_collision": 5.0,
+    "obstacle_collision": 5.0,
+})
+SHAPED_TERMS = ("distance", "effort", "floor", "orientation", "spin")
+COLLISION_TERMS = ("proximity", "drone_collision", "obstacle_collision")
+
+
+def _fail(owner: str, name: str, value: Any, allowed: str) -> None:
+    raise ValueError(f"{owner}.{name} = {value!r} is invalid; allowed: {allowed}")
+
+
+def _number(owner: str, name: str, value: Any, lo: float, hi: float, *,
+            lo_open: bool = False, integer: bool = False) -> None:
+    """Check ``lo <= value <= hi`` (``lo < value`` when ``lo_open``) and the type."""
+    kind = "an integer" if integer else "a number"
+    ok_type = (isinstance(value, int) if integer else isinstance(value, (int, float)))
+    if isinstance(value, bool) or not ok_type or (not integer and not math.isfinite(value)):
+        _fail(owner, name, value, f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]")
+    if value < lo or value > hi or (lo_open and value == lo):
+        _fail(owner, name, value, f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]")
+
+
+def _interval(owner: str, name: str, value: Any, lo: float, hi: float) -> None:
+    if (not isinstance(value, tuple) or len(value) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+            or not lo <= value[0] <= value[1] <= hi):
+        _fail(owner, name, value, f"a tuple (low, high) with {lo} <= low <= high <= {hi}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObstacleConfig:
+    """Floor-to-ceiling cylinders on the cells of the central 8 x 8 m grid."""
+    density: float = 0.2          # fraction of the 64 cells occupied: int(64 * density)
+    size: float = 0.6             # m, cylinder diameter
+
+    def __post_init__(self) -> None:
+        _number("obstacles", "density", self.density, 0.0, 1.0)
+        _number("obstacles", "size", self.size, 0.05, 0.95)
+
+    @property
+    def count(self) -> int:
+        return int(64 * self.density + 1e-9)
+
+    @property
+    def radius(self) -> float:
+        return 0.5 * self.size
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObservationConfig:
+    """Per-drone observation: own state, K nearest neighbours, 3 x 3 SDF."""
+    num_neighbors: int = 2
+    rel_pos_clip: float = 10.0    # m, neighbour relative position clipped per axis
+    rel_vel_clip: float = 6.0     # m/s, neighbour relative velocity clipped per axis
+    sdf_spacing: float = 0.1      # m, grid spacing of the 3 x 3 SDF
+    sdf_clip: float = 10.0        # m, SDF values above this (or with no obstacle) read this
+
+    def __post_init__(self) -> None:
+        _number("observation", "num_neighbors", self.num_neighbors, 0, MAX_DRONES - 1,
+                integer=True)
+        _number("observation", "rel_pos_clip", self.rel_pos_clip, 0.0, 100.0, lo_open=True)
+        _number("observation", "rel_vel_clip", self.rel_vel_clip, 0.0, 100.0, lo_open=True)
+        _number("observation", "sdf_spacing", self.sdf_spacing, 0.0, 1.0, lo_open=True)
+        _number("observation", "sdf_clip", self.sdf_clip, 0.0, 100.0, lo_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class NoiseConfig:
+    """Scale factors on the paper's noise levels: 1 = the paper's values, 0 = off."""
+    thrust: float = 1.0
+    sensor: float = 1.0
+
+    def __post_init__(self) -> None:
+        _number("noise", "thrust", self.thrust, 0.0, 100.0)
+        _number("noise", "sensor", self.sensor, 0.0, 100.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RewardConfig:
+    """Reward weights keyed by term name (positive magnitudes; signs are in the terms)."""
+    weights: Mapping[str, float] = field(default_factory=lambda: DEFAULT_REWARD_WEIGHTS)
+    shaping_scale: float = 0.005  # multiplies the SHAPED_TERMS (QuadSwarm's dt factor)
+    collision_scale: float = 1.0  # initial scale of COLLISION_TERMS (curriculum anneals it)
+    proximity_range: float = 4 * cf.ARM   # m, d_rclose (0.184)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.weights, Mapping):
+            _fail("reward", "weights", self.weights, "a mapping of term name to weight")
+        unknown = set(self.weights) - set(DEFAULT_REWARD_WEIGHTS)
+        if unknown:
+            _fail("reward", "weights", sorted(unknown),
+                  f"term names among {list(DEFAULT_REWARD_WEIGHTS)}")
+        merged = {**DEFAULT_REWARD_WEIGHTS, **self.weights}
+        for name, w in merged.items():
+            _number("reward", f"weights[{name!r}]", w, 0.0, 1e6)
+        object.__setattr__(self, "weights", MappingProxyType(
+            {name: float(merged[name]) for name in DEFAULT_REWARD_WEIGHTS}))
+        _number("reward", "shaping_scale", self.shaping_scale, 0.0, 1e3)
+        _number("reward", "collision_scale", self.collision_scale, 0.0, 1e3)
+        _number("reward", "proximity_range", self.proximity_range, 0.0, 10.0, lo_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TimingConfig:
+    physics_dt: float = 0.005     # s (200 Hz)
+    substeps: int = 2             # physics steps per control step (100 Hz control)
+    episode_steps: int = 1500     # control steps per episode (15 s), then truncation
+
+    def __post_init__(self) -> None:
+        _number("timing", "physics_dt", self.physics_dt, 1e-4, 0.02)
+        _number("timing", "substeps", self.substeps, 1, 100, integer=True)
+        _number("timing", "episode_steps", self.episode_steps, 1, 10**7, integer=True)
+
+    @property
+    def control_dt(self) -> float:
+        return self.physics_dt * self.substeps
+
+
+@dataclass(frozen=True, kw_only=True)
+class ScenarioConfig:
+    """Training scenario and the goal/spawn distributions (heights in metres)."""
+    name: str = "mix"
+    random_goal_radius: float = 0.5   # m, goal-reached radius of random_goals
+    same_goal_radius: float = 1.0     # m, goal-reached radius of same_goal
+    spawn_z: tuple[float, float] = (1.0, 3.0)
+    goal_z: tuple[float, float] = (1.5, 3.0)
+    spawn_jitter: float = 0.1         # m, uniform xy jitter around a cell centre
+
+    def __post_init__(self) -> None:
+        if self.name not in SCENARIOS:
+            _fail("scenario", "name", self.name, f"one of {list(SCENARIOS)}")
+        _number("scenario", "random_goal_radius", self.random_goal_radius, 0, 10, lo_open=True)
+        _number("scenario", "same_goal_radius", self.same_goal_radius, 0, 10, lo_open=True)
+        _interval("scenario", "spawn_z", self.spawn_z, 0.2, 9.8)
+        _interval("scenario", "goal_z", self.goal_z, 0.2, 9.8)
+        _number("scenario", "spawn_jitter", self.spawn_jitter, 0.0, 0.2)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MetricConfig:
+    collision_grace: float = 1.5      # s, collisions before this are not counted in metrics
+    goal_window: int = 5              # control steps averaged for "reached goal"
+    final_window: float = 1.0         # s, window of the final distance to goal
+
+    def __post_init__(self) -> None:
+        _number("metrics", "collision_grace", self.collision_grace, 0.0, 1e4)
+        _number("metrics", "goal_window", self.goal_window, 1, 10**4, integer=True)
+        _number("metrics", "final_window", self.final_window, 0.0, 1e4, lo_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SwarmConfig:
+    """Root of the tree: everything that defines an environment."""
+    num_drones: int = 8
+    obstacles: ObstacleConfig = field(default_factory=ObstacleConfig)
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    timing: TimingConfig = field(default_factory=TimingConfig)
+    scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
+    metrics: MetricConfig = field(default_factory=MetricConfig)
+
+    def __post_init__(self) -> None:
+        _number("config", "num_drones", self.num_drones, 1, MAX_DRONES, integer=True)
+        for name, kind in (("obstacles", ObstacleConfig), ("observation", ObservationConfig),
+                           ("noise", NoiseConfig), ("reward", RewardConfig),
+                           ("timing", TimingConfig), ("scenario", ScenarioConfig),
+                           ("metrics", MetricConfig)):
+            if not isinstance(getattr(self, name), kind):
+                _fail("config", name, getattr(self, name), f"a {kind.__name__}")
+
+    @classmethod
+    def from_kwargs(cls, *, num_drones: int = 8, num_neighbors: int = 2,
+                    obstacle_density: float = 0.2, obstacle_size: float = 0.6,
+                    scenario: str = "mix", thrust_noise: float = 1.0,
+                    sensor_noise: float = 1.0, episode_steps: int = 1500,
+                    collision_scale: float = 1.0) -> "SwarmConfig":
+        """The flat keyword names of ``mjswarm_env.parallel_env`` mapped onto the tree."""
+        return cls(
+            num_drones=num_drones,
+            obstacles=ObstacleConfig(density=obstacle_density, size=obstacle_size),
+            observation=ObservationConfig(num_neighbors=num_neighbors),
+            noise=NoiseConfig(thrust=thrust_noise, sensor=sensor_noise),
+            reward=RewardConfig(collision_scale=collision_scale),
+            timing=TimingConfig(episode_steps=episode_steps),
+            scenario=ScenarioConfig(name=scenario),
+        )
+
+    def replace(self, **changes: Any) -> "SwarmConfig":
+        return dataclasses.replace(self, **changes)

@@ -1,0 +1,82 @@
+"""Reward terms and collision events as pure NumPy functions of arrays [B, N, ...].
+
+Each term returns its *unweighted* value with its sign (penalties negative); ``combine``
+applies the weights of ``RewardConfig``. Collisions are geometric, on the same shapes the
+physics uses: two drones collide when their centres are within two collision radii, a
+drone and a cylinder when the drone's centre is within radius + collision radius of the
+axis (xy), and a drone is on the floor when its centre is below one collision radius.
+"""
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from . import crazyflie as cf
+from .config import COLLISION_TERMS, DEFAULT_REWARD_WEIGHTS, SHAPED_TERMS
+
+DRONE_COLLISION_DISTANCE = 2 * cf.COLLISION_RADIUS    # m, centre to centre
+FLOOR_HEIGHT = cf.COLLISION_RADIUS                    # m, centre height counted as on floor
+TERMS = tuple(DEFAULT_REWARD_WEIGHTS)
+
+
+def distance(rel_goal: np.ndarray) -> np.ndarray:
+    """-||p - g|| (m); rel_goal [..., 3]."""
+    return -np.linalg.norm(rel_goal, axis=-1)
+
+
+def effort(action: np.ndarray) -> np.ndarray:
+    """-||a||; action [..., 4] normalised rotor commands in [0, 1]."""
+    return -np.linalg.norm(action, axis=-1)
+
+
+def floor(on_floor: np.ndarray) -> np.ndarray:
+    """-1 while on the floor."""
+    return -on_floor.astype(np.float64)
+
+
+def orientation(rotation: np.ndarray) -> np.ndarray:
+    """+R33: 1 upright, -1 upside down; rotation [..., 3, 3] body->world."""
+    return rotation[..., 2, 2].copy()
+
+
+def spin(angular_velocity: np.ndarray) -> np.ndarray:
+    """-||omega|| (rad/s)."""
+    return -np.linalg.norm(angular_velocity, axis=-1)
+
+
+def proximity(neighbor_distance: np.ndarray, valid: np.ndarray, reach: float) -> np.ndarray:
+    """-sum_j max(1 - d_j / reach, 0) over the sensed neighbours; [B, N, K] -> [B, N]."""
+    closeness = np.maximum(1.0 - np.where(valid, neighbor_distance, np.inf) / reach, 0.0)
+    return -closeness.sum(axis=-1)
+
+
+def drone_contacts(position: np.ndarray) -> np.ndarray:
+    """Pairs in collision [B, N, N] (symmetric, False on the diagonal); position [B, N, 3]."""
+    delta = position[:, None, :, :] - position[:, :, None, :]
+    close = np.einsum("bijk,bijk->bij", delta, delta) <= DRONE_COLLISION_DISTANCE ** 2
+    n = position.shape[1]
+    close[:, np.arange(n), np.arange(n)] = False
+    return close
+
+
+def obstacle_contacts(position_xy: np.ndarray, centers: np.ndarray,
+                      radius: np.ndarray) -> np.ndarray:
+    """Drone-cylinder pairs in collision [B, N, M]; centers [B, M, 2], radius [B, M]."""
+    delta = position_xy[:, :, None, :] - centers[:, None, :, :]
+    reach = radius[:, None, :] + cf.COLLISION_RADIUS
+    return np.einsum("bnmk,bnmk->bnm", delta, delta) <= reach ** 2
+
+
+def new_contacts(contact: np.ndarray, previous: np.ndarray) -> np.ndarray:
+    """Number of pairs per drone [B, N] in contact now but not at the previous step."""
+    return (contact & ~previous).sum(axis=-1)
+
+
+def combine(terms: Mapping[str, np.ndarray], weights: Mapping[str, float],
+            shaping_scale: float, collision_scale: float) -> dict[str, np.ndarray]:
+    """Weighted terms, keyed as ``terms``: shaped terms x shaping_scale, collision terms x
+    collision_scale. The reward is the sum of the returned values."""
+    factor = {**{t: shaping_scale for t in SHAPED_TERMS},
+              **{t: collision_scale for t in COLLISION_TERMS}}
+    return {name: weights[name] * factor[name] * value for name, value in terms.items()}
