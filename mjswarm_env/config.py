@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Mapping
+
+import numpy as np
 
 from . import crazyflie as cf
 
@@ -41,8 +44,9 @@ def _number(owner: str, name: str, value: Any, lo: float, hi: float, *,
             lo_open: bool = False, integer: bool = False) -> None:
     """Check ``lo <= value <= hi`` (``lo < value`` when ``lo_open``) and the type."""
     kind = "an integer" if integer else "a number"
-    ok_type = (isinstance(value, int) if integer else isinstance(value, (int, float)))
-    if isinstance(value, bool) or not ok_type or (not integer and not math.isfinite(value)):
+    ok_type = isinstance(value, numbers.Integral if integer else numbers.Real)
+    if isinstance(value, (bool, np.bool_)) or not ok_type \
+            or (not integer and not math.isfinite(value)):
         _fail(owner, name, value, f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]")
     if value < lo or value > hi or (lo_open and value == lo):
         _fail(owner, name, value, f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]")
@@ -50,7 +54,7 @@ def _number(owner: str, name: str, value: Any, lo: float, hi: float, *,
 
 def _interval(owner: str, name: str, value: Any, lo: float, hi: float) -> None:
     if (not isinstance(value, tuple) or len(value) != 2
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+            or not all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in value)
             or not lo <= value[0] <= value[1] <= hi):
         _fail(owner, name, value, f"a tuple (low, high) with {lo} <= low <= high <= {hi}")
 

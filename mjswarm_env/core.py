@@ -1,8 +1,8 @@
 """The batched simulator: B independent worlds x N drones, arrays in and arrays out.
 
 ``SwarmCore.step(actions[B, N, 4]) -> (obs[B, N, D] float32, reward[B, N], done[B], info)``.
-Each world has its own MjModel copy (its obstacle layout lives in ``geom_pos``), MjData
-and ``numpy.random.Generator``; world ``b`` reset with seed ``s`` draws from
+Each world has its own MjModel copy, MjData (its obstacle layout is in ``mocap_pos``) and
+``numpy.random.Generator``; world ``b`` reset with seed ``s`` draws from
 ``SeedSequence(s, spawn_key=(b,))``, so its numbers do not depend on B. The only Python
 loops on the step path run over worlds (MuJoCo calls), never over drones.
 """
@@ -60,7 +60,6 @@ class SwarmCore:
         self._rngs = [np.random.default_rng(np.random.SeedSequence(None, spawn_key=(b,)))
                       for b in range(num_worlds)]
         self._scenario = [""] * num_worlds
-        self._warnings = np.zeros((num_worlds, len(_INSTABILITY)), dtype=np.int64)
         timing = self.config.timing
         self._decay = math.exp(-timing.physics_dt / cf.MOTOR_TIME_CONSTANT)
         self._grace_steps = round(self.config.metrics.collision_grace / timing.control_dt)
@@ -115,10 +114,11 @@ class SwarmCore:
         without, each world continues its own stream.
         """
         selected = range(self.num_worlds) if worlds is None else sorted(set(worlds))
+        wrong = [b for b in selected if not 0 <= b < self.num_worlds]
+        if wrong:
+            raise ValueError(f"worlds {wrong} do not exist; allowed: 0..{self.num_worlds - 1}")
         normals = np.zeros((self.num_worlds, self.num_drones, 9))
         for b in selected:
-            if not 0 <= b < self.num_worlds:
-                raise ValueError(f"world {b} does not exist; allowed: 0..{self.num_worlds - 1}")
             if seed is not None:
                 self._rngs[b] = np.random.default_rng(
                     np.random.SeedSequence(seed, spawn_key=(b,)))
@@ -137,20 +137,20 @@ class SwarmCore:
         name = scenarios.draw(cfg.scenario.name, rng)
         occupied = arena.sample_obstacle_cells(rng, self.index.num_obstacles)
         centers = arena.CELL_CENTERS[occupied]
-        place_obstacles(model, self.index, centers)
         spawn = arena.sample_points(rng, arena.free_cells(occupied), n, cfg.scenario.spawn_z,
                                     cfg.scenario.spawn_jitter)
         goals, radius = scenarios.SCENARIOS[name](rng, occupied, cfg.obstacles.radius, n,
                                                  cfg.scenario)
         yaw = rng.uniform(-np.pi, np.pi, n)
         mujoco.mj_resetData(model, data)
+        place_obstacles(data, self.index, centers)
         self._qpos[b][:, :3] = spawn
         self._qpos[b][:, 3:] = np.column_stack([np.cos(yaw / 2), np.zeros((n, 2)),
                                                 np.sin(yaw / 2)])
         data.mocap_pos[self.index.goal_mocap] = goals
         mujoco.mj_forward(model, data)
         self._scenario[b] = name
-        self._warnings[b] = [data.warning[w].number for w in _INSTABILITY]
+        self._clear_warnings(b)
         fresh = metrics.metric_arrays(1, n, cfg.metrics.goal_window)
         for key, value in fresh.items():
             a[key][b] = value[0]
@@ -172,7 +172,7 @@ class SwarmCore:
         NaN/inf or a wrong shape raise ``ValueError``. Returns obs [B, N, D] (float32),
         reward [B, N], done [B] (episode truncated: time limit or instability) and info
         with ``terms`` (weighted reward terms [B, N]; their sum is the reward),
-        ``unstable`` [B], ``truncated`` [B] and, where ``done``, ``metrics`` [B, N].
+        ``unstable`` [B], ``time_limit`` [B] and, where ``done``, ``metrics`` [B, N].
         """
         command = self._check_actions(actions)
         substeps = self.config.timing.substeps
@@ -218,11 +218,17 @@ class SwarmCore:
 
     def _check_stability(self) -> np.ndarray:
         """Worlds whose MuJoCo state diverged this step (MuJoCo reset their data)."""
-        counts = np.array([[d.warning[w].number for w in _INSTABILITY] for d in self.datas])
-        qpos = np.stack(self._qpos)
-        unstable = (counts > self._warnings).any(axis=1) | ~np.isfinite(qpos).all(axis=(1, 2))
-        self._warnings = counts
-        return unstable
+        unstable = np.array([any(d.warning[w].number for w in _INSTABILITY)
+                             for d in self.datas])
+        for b in np.flatnonzero(unstable):
+            self._clear_warnings(b)
+        return unstable | ~np.isfinite(np.stack(self._qpos)).all(axis=(1, 2))
+
+    def _clear_warnings(self, b: int) -> None:
+        # MuJoCo's automatic reset sets the count to 1 again, so counts are cleared after
+        # every reading: a second blow-up in one episode is seen too.
+        for w in _INSTABILITY:
+            self.datas[b].warning[w].number = 0
 
     # ------------------------------------------------------------------ observation
     def _observe(self, sensor_normals: np.ndarray) -> np.ndarray:
@@ -298,9 +304,8 @@ class SwarmCore:
         mujoco.mj_setState(model, data, snap.physics, _STATE_SPEC)
         for key, value in snap.arrays.items():
             self.arrays[key][world] = value
-        place_obstacles(model, self.index, snap.arrays["obstacle_xy"])
         self._rngs[world].bit_generator.state = copy.deepcopy(snap.rng_state)
         self._scenario[world] = snap.scenario
         mujoco.mj_forward(model, data)
-        self._warnings[world] = [data.warning[w].number for w in _INSTABILITY]
+        self._clear_warnings(world)
         return snap.arrays["obs"].copy()

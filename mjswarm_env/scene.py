@@ -1,9 +1,12 @@
 """Everything that touches ``mujoco.MjSpec``: the room, the cylinders, the goals, N drones.
 
-The model is compiled once per configuration. Per-episode obstacle layouts move the
-pre-made cylinder geoms (``model.geom_pos``) of each world's own model copy, which costs
-nothing compared with recompiling (milliseconds). Drones are attached first so that their
-bodies, free joints and wrench rows are contiguous: ``qpos.reshape(N, 7)`` etc. are views.
+The model is compiled once per configuration. Each cylinder is a mocap body, so a
+per-episode layout is a write to ``data.mocap_pos`` (free, and part of MuJoCo's state)
+instead of a recompile (milliseconds). Mocap bodies rather than geoms of the world body:
+MuJoCo's midphase keeps one bounding-volume tree per body, built at compile time, and a
+world-body geom moved through ``model.geom_pos`` afterwards silently stops colliding.
+Drones are attached first so that their bodies, free joints and wrench rows are
+contiguous: ``qpos.reshape(N, 7)`` etc. are views.
 """
 from __future__ import annotations
 
@@ -46,6 +49,7 @@ class SceneIndex:
     drone_qpos: slice            # qpos range, reshape to [N, 7]: pos (3), quat wxyz (4)
     drone_qvel: slice            # qvel range, reshape to [N, 6]: lin vel world, ang vel body
     obstacle_geoms: np.ndarray   # [M] geom ids of the cylinders
+    obstacle_mocap: np.ndarray   # [M] mocap ids of the cylinders' bodies
     goal_mocap: np.ndarray       # [N] mocap ids of the goal markers
 
 
@@ -111,9 +115,16 @@ def build_spec(config: SwarmConfig) -> mujoco.MjSpec:
                       contype=0, conaffinity=0, group=2, rgba=drone_color(i, n)[:3] + [0.8])
     radius, half_h = config.obstacles.radius, arena.ROOM_HEIGHT / 2
     for j in range(m):
-        spec.worldbody.add_geom(name=f"obstacle{j}", type=_GEOM.mjGEOM_CYLINDER,
-                                size=[radius, half_h, 0], pos=[0, 0, half_h],
-                                rgba=[0.72, 0.62, 0.48, 0.6])
+        body = spec.worldbody.add_body(name=f"obstacle{j}", mocap=True,
+                                       pos=[0, 0, half_h - 100.0])
+        body.add_geom(name=f"obstacle{j}", type=_GEOM.mjGEOM_CYLINDER,
+                      size=[radius, half_h, 0], rgba=[0.72, 0.62, 0.48, 0.6])
+    # Contacts as stiff as the time step allows (MuJoCo: timeconst >= 2 dt); the default
+    # 0.02 s lets a drone at full speed sink several centimetres into a wall.
+    stiff = [2 * config.timing.physics_dt, 1.0]
+    for geom in spec.geoms:
+        if geom.contype or geom.conaffinity:
+            geom.solref = stiff
     return spec
 
 
@@ -134,14 +145,17 @@ def build_model(config: SwarmConfig) -> tuple[mujoco.MjModel, SceneIndex]:
                    for i in range(n)]
     obstacles = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"obstacle{j}")
                           for j in range(config.obstacles.count)], dtype=np.int64)
+    obstacle_bodies = model.geom_bodyid[obstacles]
     index = SceneIndex(
         num_drones=n, num_obstacles=len(obstacles),
         drone_bodies=slice(first, first + n),
         drone_qpos=slice(qpos0, qpos0 + 7 * n), drone_qvel=slice(qvel0, qvel0 + 6 * n),
-        obstacle_geoms=obstacles, goal_mocap=model.body_mocapid[goal_bodies].copy())
+        obstacle_geoms=obstacles, obstacle_mocap=model.body_mocapid[obstacle_bodies].copy(),
+        goal_mocap=model.body_mocapid[goal_bodies].copy())
     return model, index
 
 
-def place_obstacles(model: mujoco.MjModel, index: SceneIndex, centers: np.ndarray) -> None:
-    """Move the pre-made cylinders of ``model`` to xy ``centers`` [M, 2] (metres)."""
-    model.geom_pos[index.obstacle_geoms, :2] = centers
+def place_obstacles(data: mujoco.MjData, index: SceneIndex, centers: np.ndarray) -> None:
+    """Stand the pre-made cylinders on xy ``centers`` [M, 2] (metres), floor to ceiling."""
+    data.mocap_pos[index.obstacle_mocap, :2] = centers
+    data.mocap_pos[index.obstacle_mocap, 2] = arena.ROOM_HEIGHT / 2

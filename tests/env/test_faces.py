@@ -130,7 +130,7 @@ def test_snapshot_moves_between_worlds():
     for t in range(25):
         core.step(random_actions(t, (2, 3, 4)))
     core.restore(core.snapshot(0), 1)
-    np.testing.assert_array_equal(core.models[0].geom_pos, core.models[1].geom_pos)
+    np.testing.assert_array_equal(core.datas[0].mocap_pos, core.datas[1].mocap_pos)
     for t in range(25):
         act = random_actions(t, (1, 3, 4))
         obs, rew, _, _ = core.step(np.concatenate([act, act]))
