@@ -13,10 +13,11 @@ if (_sys.platform.startswith("linux") and "MUJOCO_GL" not in _os.environ
     _os.environ["MUJOCO_GL"] = "egl"
 
 from .config import SwarmConfig  # noqa: E402
+from .controller import Controller, WorldState  # noqa: E402
 from .core import SwarmCore, WorldSnapshot  # noqa: E402
 from .layout import ObservationLayout  # noqa: E402
 from .pettingzoo_env import SwarmParallelEnv, env, parallel_env  # noqa: E402
 
-__all__ = ["SwarmConfig", "SwarmCore", "WorldSnapshot", "ObservationLayout",
+__all__ = ["Controller", "WorldState", "SwarmConfig", "SwarmCore", "WorldSnapshot", "ObservationLayout",
            "SwarmParallelEnv", "parallel_env", "env"]
 __version__ = "0.1.0"

@@ -19,6 +19,7 @@ import numpy as np
 from . import arena, dynamics, metrics, observations, rewards, scenarios
 from . import crazyflie as cf
 from .config import SwarmConfig
+from .controller import WorldState
 from .layout import ObservationLayout
 from .scene import SceneIndex, build_model, place_obstacles
 
@@ -100,6 +101,17 @@ class SwarmCore:
             raise ValueError(f"collision_scale = {value!r} is invalid; allowed: a number "
                              f"in [0, 1000]")
         self._collision_scale = float(value)
+
+    def world_state(self) -> WorldState:
+        """The true state of every world now (copies), for classical controllers."""
+        qpos, qvel = np.stack(self._qpos), np.stack(self._qvel)
+        a = self.arrays
+        return WorldState(
+            position=qpos[..., :3], velocity=qvel[..., :3],
+            rotation=observations.quat_to_rotmat(qpos[..., 3:]),
+            angular_velocity=qvel[..., 3:], goal=a["goal"].copy(),
+            obstacle_xy=a["obstacle_xy"].copy(), obstacle_radius=a["obstacle_radius"].copy(),
+            control_dt=self.config.timing.control_dt)
 
     def scenario(self, world: int) -> str:
         """The training scenario drawn for ``world``'s current episode."""

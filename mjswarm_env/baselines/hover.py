@@ -51,7 +51,8 @@ def attitude_thrust_to_commands(accel: np.ndarray, rotation: np.ndarray,
 class HoverController:
     """Holds each drone at the altitude of its first observation since ``reset``.
 
-    ``__call__(obs[..., D]) -> actions[..., 4]``; works for any batch shape.
+    A ``Controller``: ``__call__(obs[..., D], state=None) -> actions[..., 4]`` for any batch
+    shape; it reads only the observation.
     """
 
     def __init__(self, layout: ObservationLayout, gains: HoverGains | None = None) -> None:
@@ -59,10 +60,10 @@ class HoverController:
         self.gains = gains or HoverGains()
         self._z_ref: np.ndarray | None = None
 
-    def reset(self) -> None:
+    def reset(self, num_worlds: int = 0, num_drones: int = 0) -> None:
         self._z_ref = None
 
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
+    def __call__(self, obs: np.ndarray, state: object = None) -> np.ndarray:
         lay, g = self.layout, self.gains
         obs = np.asarray(obs, dtype=np.float64)
         z = obs[..., lay.own_field("altitude")][..., 0]
