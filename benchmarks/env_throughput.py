@@ -84,7 +84,6 @@ def time_supersuit(cfg: SwarmConfig, steps: int) -> float | None:
         return None
     vec = ss.pettingzoo_env_to_vec_env_v1(parallel_env(config=cfg))
     vec = ss.concat_vec_envs_v1(vec, 1, num_cpus=0, base_class="stable_baselines3")
-    vec.seed(0)
     vec.reset()
     rng = np.random.default_rng(0)
     start = time.perf_counter()

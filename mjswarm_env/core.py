@@ -1,8 +1,9 @@
 """The batched simulator: B independent worlds x N drones, arrays in and arrays out.
 
 ``SwarmCore.step(actions[B, N, 4]) -> (obs[B, N, D] float32, reward[B, N], done[B], info)``.
-Each world has its own MjModel copy, MjData (its obstacle layout is in ``mocap_pos``) and
-``numpy.random.Generator``; world ``b`` reset with seed ``s`` draws from
+MuJoCo I/O lives in ``physics.BatchedPhysics`` (one MjModel copy and MjData per world;
+the obstacle layout is in ``mocap_pos``); the math lives in pure modules. Each world has
+its own ``numpy.random.Generator``: world ``b`` reset with seed ``s`` draws from
 ``SeedSequence(s, spawn_key=(b,))``, so its numbers do not depend on B. The only Python
 loops on the step path run over worlds (MuJoCo calls), never over drones.
 """
@@ -13,7 +14,6 @@ import math
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-import mujoco
 import numpy as np
 
 from . import arena, dynamics, metrics, observations, rewards, scenarios
@@ -21,12 +21,9 @@ from . import crazyflie as cf
 from .config import SwarmConfig
 from .controller import WorldState
 from .layout import ObservationLayout
-from .scene import SceneIndex, build_model, place_obstacles
+from .physics import BatchedPhysics
+from .scene import build_model
 
-_INSTABILITY = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC,
-                                 mujoco.mjtWarning.mjWARN_BADQPOS,
-                                 mujoco.mjtWarning.mjWARN_BADQVEL)]
-_STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 SENSOR_SIGMA = np.array([cf.SENSOR_NOISE_POS] * 3 + [cf.SENSOR_NOISE_VEL] * 3
                         + [cf.SENSOR_NOISE_GYRO] * 3)
 
@@ -34,7 +31,7 @@ SENSOR_SIGMA = np.array([cf.SENSOR_NOISE_POS] * 3 + [cf.SENSOR_NOISE_VEL] * 3
 @dataclass(frozen=True)
 class WorldSnapshot:
     """Everything that defines one world; ``SwarmCore.restore`` makes it current again."""
-    physics: np.ndarray               # mj_getState(mjSTATE_INTEGRATION)
+    physics: np.ndarray               # mj_getState(mjSTATE_INTEGRATION): incl. obstacles
     arrays: dict[str, np.ndarray]     # motor, noise, goals, obstacles, clock, memories, metrics
     rng_state: dict[str, Any]
     scenario: str
@@ -49,18 +46,14 @@ class SwarmCore:
             raise ValueError(f"num_worlds = {num_worlds!r} is invalid; allowed: an integer >= 1")
         self.num_worlds = num_worlds
         self.layout = ObservationLayout(self.config.observation.num_neighbors)
-        base, self.index = build_model(self.config)
-        self.models = [copy.copy(base) for _ in range(num_worlds)]
-        self.datas = [mujoco.MjData(m) for m in self.models]
-        ix = self.index
-        n, m = ix.num_drones, ix.num_obstacles
-        # Views into MjData memory: writing them writes MuJoCo's arrays.
-        self._qpos = [d.qpos[ix.drone_qpos].reshape(n, 7) for d in self.datas]
-        self._qvel = [d.qvel[ix.drone_qvel].reshape(n, 6) for d in self.datas]
-        self._xfrc = [d.xfrc_applied[ix.drone_bodies] for d in self.datas]
+        model, self.index = build_model(self.config)
+        self.physics = BatchedPhysics(model, self.index, num_worlds)
+        self.models, self.datas = self.physics.models, self.physics.datas
+        n, m = self.index.num_drones, self.index.num_obstacles
         self._rngs = [np.random.default_rng(np.random.SeedSequence(None, spawn_key=(b,)))
                       for b in range(num_worlds)]
         self._scenario = [""] * num_worlds
+        self._normal_buffer = np.empty((num_worlds, n, 0))
         timing = self.config.timing
         self._decay = math.exp(-timing.physics_dt / cf.MOTOR_TIME_CONSTANT)
         self._grace_steps = round(self.config.metrics.collision_grace / timing.control_dt)
@@ -104,12 +97,11 @@ class SwarmCore:
 
     def world_state(self) -> WorldState:
         """The true state of every world now (copies), for classical controllers."""
-        qpos, qvel = np.stack(self._qpos), np.stack(self._qvel)
+        pos, vel, omega, rot = self.physics.state()
         a = self.arrays
         return WorldState(
-            position=qpos[..., :3], velocity=qvel[..., :3],
-            rotation=observations.quat_to_rotmat(qpos[..., 3:]),
-            angular_velocity=qvel[..., 3:], goal=a["goal"].copy(),
+            position=pos, velocity=vel, rotation=rot, angular_velocity=omega,
+            goal=a["goal"].copy(),
             obstacle_xy=a["obstacle_xy"].copy(), obstacle_radius=a["obstacle_radius"].copy(),
             control_dt=self.config.timing.control_dt)
 
@@ -136,7 +128,7 @@ class SwarmCore:
                     np.random.SeedSequence(seed, spawn_key=(b,)))
             self._reset_world(b)
             normals[b] = self._rngs[b].standard_normal((self.num_drones, 9))
-        obs = self._observe(normals)
+        obs, _ = self._observe(normals)
         kept = np.ones(self.num_worlds, dtype=bool)
         kept[list(selected)] = False
         obs[kept] = self.arrays["obs"][kept]
@@ -144,8 +136,7 @@ class SwarmCore:
         return obs.copy()
 
     def _reset_world(self, b: int) -> None:
-        cfg, rng, a = self.config, self._rngs[b], self.arrays
-        model, data, n = self.models[b], self.datas[b], self.num_drones
+        cfg, rng, a, n = self.config, self._rngs[b], self.arrays, self.num_drones
         name = scenarios.draw(cfg.scenario.name, rng)
         occupied = arena.sample_obstacle_cells(rng, self.index.num_obstacles)
         centers = arena.CELL_CENTERS[occupied]
@@ -154,17 +145,10 @@ class SwarmCore:
         goals, radius = scenarios.SCENARIOS[name](rng, occupied, cfg.obstacles.radius, n,
                                                  cfg.scenario)
         yaw = rng.uniform(-np.pi, np.pi, n)
-        mujoco.mj_resetData(model, data)
-        place_obstacles(data, self.index, centers)
-        self._qpos[b][:, :3] = spawn
-        self._qpos[b][:, 3:] = np.column_stack([np.cos(yaw / 2), np.zeros((n, 2)),
-                                                np.sin(yaw / 2)])
-        data.mocap_pos[self.index.goal_mocap] = goals
-        mujoco.mj_forward(model, data)
+        quat = np.column_stack([np.cos(yaw / 2), np.zeros((n, 2)), np.sin(yaw / 2)])
+        self.physics.reset_world(b, spawn, quat, goals, centers)
         self._scenario[b] = name
-        self._clear_warnings(b)
-        fresh = metrics.metric_arrays(1, n, cfg.metrics.goal_window)
-        for key, value in fresh.items():
+        for key, value in metrics.metric_arrays(1, n, cfg.metrics.goal_window).items():
             a[key][b] = value[0]
         # Motors start at the hover level so an episode does not begin in free fall.
         a["motor"][b] = cf.HOVER_COMMAND
@@ -188,29 +172,25 @@ class SwarmCore:
         """
         command = self._check_actions(actions)
         substeps = self.config.timing.substeps
-        normals = self._rngs_normals(4 * substeps + 9)
+        normals = self._normals(4 * substeps + 9)
         thrust_sigma = cf.THRUST_NOISE_SIGMA * self.config.noise.thrust
         a = self.arrays
         for k in range(substeps):
             a["motor"] = dynamics.motor_lag(a["motor"], command, self._decay)
             a["noise"] = dynamics.ou_step(a["noise"], normals[..., 4 * k:4 * k + 4],
                                           cf.THRUST_NOISE_THETA, thrust_sigma)
-            quat = np.stack([q[:, 3:] for q in self._qpos])
-            wrench = dynamics.world_wrench(dynamics.rotor_thrust(a["motor"], a["noise"]),
-                                           observations.quat_to_rotmat(quat))
-            for b in range(self.num_worlds):
-                self._xfrc[b][:] = wrench[b]
-                mujoco.mj_step(self.models[b], self.datas[b])
+            thrust = dynamics.rotor_thrust(a["motor"], a["noise"])
+            self.physics.step(dynamics.world_wrench(thrust, self.physics.rotations()))
         a["step"] += 1
-        unstable = self._check_stability()
-        obs = self._observe(normals[..., 4 * substeps:])
+        unstable = self.physics.unstable()
+        obs, geometry = self._observe(normals[..., 4 * substeps:])
         a["obs"] = obs
-        reward, terms = self._reward(command)
+        reward, terms = self._reward(command, geometry)
         time_limit = a["step"] >= self.config.timing.episode_steps
         done = time_limit | unstable
         info: dict[str, Any] = {"terms": terms, "unstable": unstable, "time_limit": time_limit}
         if done.any():
-            info["metrics"] = metrics.summary(a, self._distance)
+            info["metrics"] = metrics.summary(a, geometry["goal_distance"])
         return obs.copy(), reward, done, info
 
     def _check_actions(self, actions: Any) -> np.ndarray:
@@ -224,87 +204,76 @@ class SwarmCore:
                              "in [0, 1]")
         return np.clip(arr, 0.0, 1.0)
 
-    def _rngs_normals(self, width: int) -> np.ndarray:
-        """One draw per world: [B, N, width] standard normals."""
-        return np.stack([rng.standard_normal((self.num_drones, width)) for rng in self._rngs])
-
-    def _check_stability(self) -> np.ndarray:
-        """Worlds whose MuJoCo state diverged this step (MuJoCo reset their data)."""
-        unstable = np.array([any(d.warning[w].number for w in _INSTABILITY)
-                             for d in self.datas])
-        for b in np.flatnonzero(unstable):
-            self._clear_warnings(b)
-        return unstable | ~np.isfinite(np.stack(self._qpos)).all(axis=(1, 2))
-
-    def _clear_warnings(self, b: int) -> None:
-        # MuJoCo's automatic reset sets the count to 1 again, so counts are cleared after
-        # every reading: a second blow-up in one episode is seen too.
-        for w in _INSTABILITY:
-            self.datas[b].warning[w].number = 0
+    def _normals(self, width: int) -> np.ndarray:
+        """One draw per world: [B, N, width] standard normals (a reused buffer)."""
+        if self._normal_buffer.shape[-1] != width:
+            self._normal_buffer = np.empty((self.num_worlds, self.num_drones, width))
+        for rng, out in zip(self._rngs, self._normal_buffer):
+            rng.standard_normal(out=out)
+        return self._normal_buffer
 
     # ------------------------------------------------------------------ observation
-    def _observe(self, sensor_normals: np.ndarray) -> np.ndarray:
-        """Observations of all worlds from the current MuJoCo state [B, N, D] (float32).
-
-        Also caches the true-state quantities the reward needs.
-        """
+    def _observe(self, sensor_normals: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
+        """Observations [B, N, D] (float32) of the current state, and the true-state
+        geometry the reward reuses (so no distance is computed twice)."""
         cfg, a = self.config.observation, self.arrays
-        qpos, qvel = np.stack(self._qpos), np.stack(self._qvel)
-        pos, vel, omega = qpos[..., :3], qvel[..., :3], qvel[..., 3:]
-        rot = observations.quat_to_rotmat(qpos[..., 3:])
+        pos, vel, omega, rot = self.physics.state()
         noise = sensor_normals * (SENSOR_SIGMA * self.config.noise.sensor)
         noisy_pos = pos + noise[..., 0:3]
         own = observations.own_state(noisy_pos - a["goal"], vel + noise[..., 3:6], rot,
                                      omega + noise[..., 6:9], noisy_pos[..., 2])
-        index, dist, valid = observations.nearest_neighbors(pos, cfg.num_neighbors)
+        pair = observations.pairwise_distance(pos)
+        index, near, valid = observations.nearest_neighbors(pair, cfg.num_neighbors)
         neigh = observations.neighbor_block(pos, vel, index, valid, cfg.rel_pos_clip,
                                             cfg.rel_vel_clip)
-        sdf = observations.obstacle_sdf(pos[..., :2], a["obstacle_xy"], a["obstacle_radius"],
-                                        cfg.sdf_spacing, cfg.sdf_clip)
+        grid = observations.grid_obstacle_distance(pos[..., :2], a["obstacle_xy"],
+                                                   a["obstacle_radius"], cfg.sdf_spacing)
+        sdf = observations.obstacle_sdf(grid, cfg.sdf_clip)
         obs = np.concatenate([own, neigh, sdf], axis=-1).astype(np.float32)
-        self._pos, self._vel, self._omega, self._rot = pos, vel, omega, rot
-        self._neighbor_distance, self._neighbor_valid = dist, valid
-        self._distance = np.linalg.norm(pos - a["goal"], axis=-1)
-        return obs
+        rel_goal = pos - a["goal"]
+        geometry = {"position": pos, "rel_goal": rel_goal, "omega": omega, "rotation": rot,
+                    "pair_distance": pair, "neighbor_distance": near, "neighbor_valid": valid,
+                    "obstacle_distance": grid[..., 4, :],
+                    "goal_distance": np.sqrt(np.einsum("...i,...i", rel_goal, rel_goal))}
+        return obs, geometry
 
     # ------------------------------------------------------------------ reward
-    def _reward(self, command: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        a, pos = self.arrays, self._pos
-        drone_contact = rewards.drone_contacts(pos)
-        obstacle_contact = rewards.obstacle_contacts(pos[..., :2], a["obstacle_xy"],
-                                                     a["obstacle_radius"])
+    def _reward(self, command: np.ndarray,
+                g: dict[str, Any]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        a, pos = self.arrays, g["position"]
+        drone_contact = rewards.drone_contacts(g["pair_distance"])
+        obstacle_contact = rewards.obstacle_contacts(g["obstacle_distance"])
         new_drone = rewards.new_contacts(drone_contact, a["drone_contact"])
         new_obstacle = rewards.new_contacts(obstacle_contact, a["obstacle_contact"])
         a["drone_contact"], a["obstacle_contact"] = drone_contact, obstacle_contact
-        raw = {
-            "distance": rewards.distance(pos - a["goal"]),
-            "effort": rewards.effort(command),
-            "floor": rewards.floor(pos[..., 2] <= rewards.FLOOR_HEIGHT),
-            "orientation": rewards.orientation(self._rot),
-            "spin": rewards.spin(self._omega),
-            "proximity": rewards.proximity(self._neighbor_distance, self._neighbor_valid,
-                                           self.config.reward.proximity_range),
-            "drone_collision": -new_drone.astype(np.float64),
-            "obstacle_collision": -new_obstacle.astype(np.float64),
-        }
-        terms = rewards.combine(raw, self.config.reward.weights,
-                                self.config.reward.shaping_scale, self._collision_scale)
-        metrics.update(a, step=a["step"], distance=self._distance,
-                       moved=np.linalg.norm(pos - a["last_pos"], axis=-1),
+        raw = np.stack([
+            -g["goal_distance"],
+            rewards.effort(command),
+            rewards.floor(pos[..., 2] <= rewards.FLOOR_HEIGHT),
+            rewards.orientation(g["rotation"]),
+            rewards.spin(g["omega"]),
+            rewards.proximity(g["neighbor_distance"], g["neighbor_valid"],
+                              self.config.reward.proximity_range),
+            -new_drone,
+            -new_obstacle,
+        ])
+        rc = self.config.reward
+        factors = rewards.term_factors(rc.weights, rc.shaping_scale, self._collision_scale)
+        weighted = raw * factors[:, None, None]
+        moved = pos - a["last_pos"]
+        metrics.update(a, step=a["step"], distance=g["goal_distance"],
+                       moved=np.sqrt(np.einsum("...i,...i", moved, moved)),
                        goal_radius=a["goal_radius"], new_drone=new_drone,
                        new_obstacle=new_obstacle, grace_steps=self._grace_steps,
                        final_start=self._final_start)
-        a["last_pos"] = pos.copy()
-        return sum(terms.values()), terms
+        a["last_pos"] = pos
+        return weighted.sum(axis=0), dict(zip(rewards.TERMS, weighted))
 
     # ------------------------------------------------------------------ state
     def snapshot(self, world: int = 0) -> WorldSnapshot:
         """A deep copy of everything that defines ``world`` now."""
-        model, data = self.models[world], self.datas[world]
-        physics = np.empty(mujoco.mj_stateSize(model, _STATE_SPEC))
-        mujoco.mj_getState(model, data, physics, _STATE_SPEC)
         return WorldSnapshot(
-            physics=physics,
+            physics=self.physics.get_state(world),
             arrays={k: v[world].copy() for k, v in self.arrays.items()},
             rng_state=copy.deepcopy(self._rngs[world].bit_generator.state),
             scenario=self._scenario[world])
@@ -312,12 +281,9 @@ class SwarmCore:
     def restore(self, snap: WorldSnapshot, world: int = 0) -> np.ndarray:
         """Make ``snap`` the current state of ``world``; returns the observation [N, D] it
         had then. The next ``step`` continues exactly as it did after the snapshot."""
-        model, data = self.models[world], self.datas[world]
-        mujoco.mj_setState(model, data, snap.physics, _STATE_SPEC)
+        self.physics.set_state(world, snap.physics)
         for key, value in snap.arrays.items():
             self.arrays[key][world] = value
         self._rngs[world].bit_generator.state = copy.deepcopy(snap.rng_state)
         self._scenario[world] = snap.scenario
-        mujoco.mj_forward(model, data)
-        self._clear_warnings(world)
         return snap.arrays["obs"].copy()

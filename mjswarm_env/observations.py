@@ -35,27 +35,54 @@ def own_state(rel_goal: np.ndarray, velocity: np.ndarray, rotation: np.ndarray,
                            altitude[..., None]], axis=-1)
 
 
-def nearest_neighbors(position: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray,
+def pairwise_distance(position: np.ndarray) -> np.ndarray:
+    """Centre distances [B, N, N] (m) between the drones of each world, inf on the diagonal.
+
+    position: [B, N, 3] world positions (m).
+    """
+    # Components first ([B, 3, N]): three [N, N] planes beat an einsum over [N, N, 3].
+    comp = np.ascontiguousarray(np.swapaxes(position, 1, 2))
+    delta = comp[:, :, None, :] - comp[:, :, :, None]                     # [B, 3, i, j]: j - i
+    dist = np.sqrt((delta * delta).sum(axis=1))
+    n = position.shape[1]
+    dist.reshape(dist.shape[0], n * n)[:, ::n + 1] = np.inf
+    return dist
+
+
+def nearest_neighbors(distance: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray,
                                                               np.ndarray]:
     """The ``k`` nearest other drones of every drone, nearest first (ties by lower index).
 
-    position: [B, N, 3] world positions (m).
+    distance: [B, N, N] from ``pairwise_distance``.
     Returns ``index`` [B, N, k] (int), ``distance`` [B, N, k] (m) and ``valid`` [B, N, k]
     (bool); slots beyond the N - 1 other drones have valid False, index 0, distance inf.
     """
-    b, n, _ = position.shape
-    delta = position[:, None, :, :] - position[:, :, None, :]           # [B, i, j, 3]: j - i
-    dist = np.sqrt(np.einsum("bijk,bijk->bij", delta, delta))
-    dist[:, np.arange(n), np.arange(n)] = np.inf
+    b, n, _ = distance.shape
     kk = min(k, n - 1)
-    order = np.argsort(dist, axis=-1, kind="stable")[..., :kk]
-    index = np.zeros((b, n, k), dtype=np.int64)
-    distance = np.full((b, n, k), np.inf)
-    index[..., :kk] = order
-    distance[..., :kk] = np.take_along_axis(dist, order, axis=-1)
-    valid = np.zeros((b, n, k), dtype=bool)
-    valid[..., :kk] = True
-    return index, distance, valid
+    if kk == 0:
+        return (np.zeros((b, n, k), dtype=np.int64), np.full((b, n, k), np.inf),
+                np.zeros((b, n, k), dtype=bool))
+    if kk < k:
+        index = np.zeros((b, n, k), dtype=np.int64)
+        near = np.full((b, n, k), np.inf)
+        valid = np.zeros((b, n, k), dtype=bool)
+        index[..., :kk], near[..., :kk], valid[..., :kk] = nearest_neighbors(distance, kk)
+        return index, near, valid
+    if kk < n // 4:
+        # Partial selection, then a stable sort of the k chosen by (distance, index).
+        part = np.argpartition(distance, kk - 1, axis=-1)[..., :kk]
+        part.sort(axis=-1)
+        d_part = np.take_along_axis(distance, part, axis=-1)
+        order = np.take_along_axis(part, np.argsort(d_part, axis=-1, kind="stable"), axis=-1)
+        # argpartition may split a tie at the k-th distance arbitrarily: redo those rows.
+        kth = np.take_along_axis(distance, order[..., -1:], axis=-1)
+        ties = (distance == kth).sum(axis=-1) > 1
+        if ties.any():
+            full = np.argsort(distance[ties], axis=-1, kind="stable")[..., :kk]
+            order[ties] = full
+    else:
+        order = np.argsort(distance, axis=-1, kind="stable")[..., :kk]
+    return order, np.take_along_axis(distance, order, axis=-1), np.ones(order.shape, bool)
 
 
 def neighbor_block(position: np.ndarray, velocity: np.ndarray, index: np.ndarray,
@@ -73,18 +100,23 @@ def neighbor_block(position: np.ndarray, velocity: np.ndarray, index: np.ndarray
     return block.reshape(b, n, 6 * k)
 
 
-def obstacle_sdf(position_xy: np.ndarray, centers: np.ndarray, radius: np.ndarray,
-                 spacing: float, clip: float) -> np.ndarray:
-    """Signed distance [B, N, 9] from the 3 x 3 grid around each drone to the nearest cylinder.
+def grid_obstacle_distance(position_xy: np.ndarray, centers: np.ndarray, radius: np.ndarray,
+                           spacing: float) -> np.ndarray:
+    """Signed distance [B, N, 9, M] from each 3 x 3 grid point to each cylinder surface.
 
     position_xy: [B, N, 2] (m); centers: [B, M, 2] cylinder axes (m); radius: [B, M] (m).
-    Value = distance to the axis - radius (negative inside), min over cylinders, then
-    clipped above at ``clip``; with no cylinders every value is ``clip``.
+    Value = distance to the axis - radius (negative inside). Grid point 4 is the drone
+    itself, which the obstacle-collision check reuses.
     """
-    b, n, _ = position_xy.shape
-    if centers.shape[1] == 0:
-        return np.full((b, n, 9), clip)
     points = position_xy[:, :, None, :] + spacing * SDF_OFFSETS            # [B, N, 9, 2]
-    delta = points[:, :, :, None, :] - centers[:, None, None, :, :]        # [B, N, 9, M, 2]
-    dist = np.sqrt(np.einsum("bnpmk,bnpmk->bnpm", delta, delta)) - radius[:, None, None, :]
-    return np.minimum(dist.min(axis=-1), clip)
+    dx = points[..., None, 0] - centers[:, None, None, :, 0]               # [B, N, 9, M]
+    dy = points[..., None, 1] - centers[:, None, None, :, 1]
+    return np.sqrt(dx * dx + dy * dy) - radius[:, None, None, :]
+
+
+def obstacle_sdf(grid_distance: np.ndarray, clip: float) -> np.ndarray:
+    """The SDF observation [B, N, 9]: min over cylinders of ``grid_distance`` [B, N, 9, M],
+    clipped above at ``clip`` (every value is ``clip`` when there is no cylinder)."""
+    if grid_distance.shape[-1] == 0:
+        return np.full(grid_distance.shape[:-1], clip)
+    return np.minimum(grid_distance.min(axis=-1), clip)

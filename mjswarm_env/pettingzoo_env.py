@@ -40,6 +40,7 @@ class SwarmParallelEnv(ParallelEnv):
         self.layout = self.core.layout
         self.possible_agents = [f"drone_{i}" for i in range(self.config.num_drones)]
         self.agents: list[str] = []
+        self._agent_set: set[str] = set()
         self.metadata = {**self.metadata,
                          "render_fps": round(1.0 / self.config.timing.control_dt)}
         self._viewer: OffscreenRenderer | HumanViewer | None = None
@@ -55,43 +56,46 @@ class SwarmParallelEnv(ParallelEnv):
     def reset(self, seed: int | None = None, options: dict | None = None):
         obs = self.core.reset(seed=seed)[0]
         self.agents = list(self.possible_agents)
+        self._agent_set = set(self.agents)
         infos = {a: {"scenario": self.core.scenario(0)} for a in self.agents}
-        return self._per_agent(obs), infos
+        return dict(zip(self.agents, obs)), infos
 
     def step(self, actions: dict[str, Any]):
         if not self.agents:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        missing = [a for a in self.agents if a not in actions]
-        unknown = [a for a in actions if a not in self.agents]
-        if missing or unknown:
+        if actions.keys() != self._agent_set:
+            missing = [a for a in self.agents if a not in actions]
+            unknown = [a for a in actions if a not in self._agent_set]
             raise ValueError(f"actions must have one entry per live agent; missing "
                              f"{missing}, unknown {unknown}")
-        bad = {a: np.shape(actions[a]) for a in self.agents if np.size(actions[a]) != 4}
-        if bad:
+        try:
+            batch = np.array([actions[a] for a in self.agents], dtype=np.float64)
+        except ValueError:
+            batch = np.empty(0)     # ragged: reported below
+        if batch.shape != (len(self.agents), 4):
+            bad = {a: np.shape(actions[a]) for a in self.agents if np.size(actions[a]) != 4}
             raise ValueError(f"each action must hold 4 rotor commands; got shapes {bad}")
-        batch = np.stack([np.asarray(actions[a], dtype=np.float64).reshape(4)
-                          for a in self.agents])
         obs, reward, done, info = self.core.step(batch[None])
         truncated = bool(done[0])
-        infos = {a: {"terms": {k: float(v[0, i]) for k, v in info["terms"].items()}}
-                 for i, a in enumerate(self.agents)}
+        # Per-agent dicts at the edge only, built from bulk .tolist() conversions.
+        names = list(info["terms"])
+        rows = np.stack([info["terms"][k][0] for k in names], axis=1).tolist()
+        infos = {a: {"terms": dict(zip(names, row))} for a, row in zip(self.agents, rows)}
         if truncated:
-            episode = info["metrics"]
+            episode = {k: info["metrics"][k][0].tolist() for k in METRICS}
             for i, a in enumerate(self.agents):
-                infos[a]["episode"] = {k: episode[k][0, i].item() for k in METRICS}
+                infos[a]["episode"] = {k: episode[k][i] for k in METRICS}
                 infos[a]["unstable"] = bool(info["unstable"][0])
-        observations = self._per_agent(obs[0])
-        rewards = {a: float(reward[0, i]) for i, a in enumerate(self.agents)}
-        terminations = {a: False for a in self.agents}
-        truncations = {a: truncated for a in self.agents}
+        observations = dict(zip(self.agents, obs[0]))
+        rewards = dict(zip(self.agents, reward[0].tolist()))
+        terminations = dict.fromkeys(self.agents, False)
+        truncations = dict.fromkeys(self.agents, truncated)
         if truncated:
             self.agents = []
+            self._agent_set = set()
         if self.render_mode == "human":
             self.render()
         return observations, rewards, terminations, truncations, infos
-
-    def _per_agent(self, obs: np.ndarray) -> dict[str, np.ndarray]:
-        return {a: obs[i] for i, a in enumerate(self.possible_agents)}
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

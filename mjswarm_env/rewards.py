@@ -1,7 +1,7 @@
 """Reward terms and collision events as pure NumPy functions of arrays [B, N, ...].
 
-Each term returns its *unweighted* value with its sign (penalties negative); ``combine``
-applies the weights of ``RewardConfig``. Collisions are geometric, on the same shapes the
+Each term returns its *unweighted* value with its sign (penalties negative);
+``term_factors`` gives the multipliers from ``RewardConfig``. Collisions are geometric, on the same shapes the
 physics uses: two drones collide when their centres are within two collision radii, a
 drone and a cylinder when the drone's centre is within radius + collision radius of the
 axis (xy), and a drone is on the floor when its centre is below one collision radius.
@@ -51,21 +51,16 @@ def proximity(neighbor_distance: np.ndarray, valid: np.ndarray, reach: float) ->
     return -closeness.sum(axis=-1)
 
 
-def drone_contacts(position: np.ndarray) -> np.ndarray:
-    """Pairs in collision [B, N, N] (symmetric, False on the diagonal); position [B, N, 3]."""
-    delta = position[:, None, :, :] - position[:, :, None, :]
-    close = np.einsum("bijk,bijk->bij", delta, delta) <= DRONE_COLLISION_DISTANCE ** 2
-    n = position.shape[1]
-    close[:, np.arange(n), np.arange(n)] = False
-    return close
+def drone_contacts(distance: np.ndarray) -> np.ndarray:
+    """Pairs in collision [B, N, N] from centre distances (``pairwise_distance``, inf on the
+    diagonal, so a drone never collides with itself)."""
+    return distance <= DRONE_COLLISION_DISTANCE
 
 
-def obstacle_contacts(position_xy: np.ndarray, centers: np.ndarray,
-                      radius: np.ndarray) -> np.ndarray:
-    """Drone-cylinder pairs in collision [B, N, M]; centers [B, M, 2], radius [B, M]."""
-    delta = position_xy[:, :, None, :] - centers[:, None, :, :]
-    reach = radius[:, None, :] + cf.COLLISION_RADIUS
-    return np.einsum("bnmk,bnmk->bnm", delta, delta) <= reach ** 2
+def obstacle_contacts(centre_distance: np.ndarray) -> np.ndarray:
+    """Drone-cylinder pairs in collision [B, N, M] from the signed distance of each drone's
+    centre to each cylinder surface (grid point 4 of ``grid_obstacle_distance``)."""
+    return centre_distance <= cf.COLLISION_RADIUS
 
 
 def new_contacts(contact: np.ndarray, previous: np.ndarray) -> np.ndarray:
@@ -73,10 +68,11 @@ def new_contacts(contact: np.ndarray, previous: np.ndarray) -> np.ndarray:
     return (contact & ~previous).sum(axis=-1)
 
 
-def combine(terms: Mapping[str, np.ndarray], weights: Mapping[str, float],
-            shaping_scale: float, collision_scale: float) -> dict[str, np.ndarray]:
-    """Weighted terms, keyed as ``terms``: shaped terms x shaping_scale, collision terms x
-    collision_scale. The reward is the sum of the returned values."""
-    factor = {**{t: shaping_scale for t in SHAPED_TERMS},
-              **{t: collision_scale for t in COLLISION_TERMS}}
-    return {name: weights[name] * factor[name] * value for name, value in terms.items()}
+def term_factors(weights: Mapping[str, float], shaping_scale: float,
+                 collision_scale: float) -> np.ndarray:
+    """[len(TERMS)] multiplier of each raw term, in ``TERMS`` order: its weight, times
+    ``shaping_scale`` for the shaped terms and ``collision_scale`` for the collision terms.
+    The reward is ``sum_t factor[t] * raw[t]``."""
+    scale = {**{t: shaping_scale for t in SHAPED_TERMS},
+             **{t: collision_scale for t in COLLISION_TERMS}}
+    return np.array([weights[t] * scale[t] for t in TERMS])

@@ -1,9 +1,7 @@
 """A hover controller that reads only the observation: hold altitude, damp velocity.
 
-Geometric (Lee-style) attitude control on SO(3): a desired acceleration gives the thrust
-direction, the attitude error gives body torques, and the inverse of the X-layout mixer
-turns collective thrust and torques into the four normalised rotor commands. Vectorised
-over any leading shape [..., D].
+The acceleration goes through the shared geometric attitude stage (``attitude.py``).
+Vectorised over any leading shape [..., D].
 """
 from __future__ import annotations
 
@@ -11,41 +9,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import crazyflie as cf
 from ..layout import ObservationLayout
-
-MIXER_INV = np.linalg.inv(cf.MIXER)
+from .attitude import AttitudeGains, attitude_thrust_to_commands
 
 
 @dataclass(frozen=True, kw_only=True)
-class HoverGains:
+class HoverGains(AttitudeGains):
+    """Altitude-hold gains plus the attitude stage's (``AttitudeGains``)."""
     altitude: float = 4.0          # 1/s^2, altitude error -> vertical acceleration
     velocity: float = 2.5          # 1/s, velocity -> acceleration (damping)
     max_tilt_accel: float = 4.0    # m/s^2, horizontal acceleration limit
-    attitude: tuple[float, float, float] = (3.2e-3, 3.2e-3, 1.2e-3)   # N m / rad
-    rate: tuple[float, float, float] = (3.8e-4, 3.8e-4, 3.0e-4)       # N m s / rad
-
-
-def attitude_thrust_to_commands(accel: np.ndarray, rotation: np.ndarray,
-                                omega: np.ndarray, gains: HoverGains) -> np.ndarray:
-    """Rotor commands [..., 4] in [0, 1] that realise world acceleration ``accel`` [..., 3].
-
-    rotation: [..., 3, 3] body->world; omega: [..., 3] body rates (rad/s). The desired
-    heading is the current one, so yaw is only damped.
-    """
-    force = cf.MASS * (accel + np.array([0.0, 0.0, cf.GRAVITY]))
-    z_des = force / np.linalg.norm(force, axis=-1, keepdims=True)
-    heading = rotation[..., :, 0]
-    y_des = np.cross(z_des, heading)
-    y_des /= np.linalg.norm(y_des, axis=-1, keepdims=True)
-    r_des = np.stack([np.cross(y_des, z_des), y_des, z_des], axis=-1)
-    err = np.swapaxes(r_des, -1, -2) @ rotation - np.swapaxes(rotation, -1, -2) @ r_des
-    e_r = 0.5 * np.stack([err[..., 2, 1], err[..., 0, 2], err[..., 1, 0]], axis=-1)
-    torque = -np.asarray(gains.attitude) * e_r - np.asarray(gains.rate) * omega
-    collective = np.einsum("...i,...i->...", force, rotation[..., :, 2])
-    wrench = np.concatenate([collective[..., None], torque], axis=-1)
-    thrust = wrench @ MIXER_INV.T
-    return np.clip(thrust / cf.MAX_ROTOR_THRUST, 0.0, 1.0)
 
 
 class HoverController:

@@ -15,8 +15,17 @@ import pytest
 
 from mjswarm_env import SwarmConfig, SwarmCore
 from mjswarm_env.config import NoiseConfig, ObservationConfig, ObstacleConfig
-from mjswarm_env.observations import (nearest_neighbors, neighbor_block, obstacle_sdf,
+from mjswarm_env.observations import (grid_obstacle_distance, nearest_neighbors,
+                                      neighbor_block, obstacle_sdf, pairwise_distance,
                                       quat_to_rotmat)
+
+
+def knn(position, k):
+    return nearest_neighbors(pairwise_distance(position), k)
+
+
+def sdf_of(xy, centers, radius, spacing, clip):
+    return obstacle_sdf(grid_obstacle_distance(xy, centers, radius, spacing), clip)
 
 RNG_SEED = 20240613
 
@@ -151,7 +160,7 @@ NEIGHBOR_SHAPES = [(1, 1, 0), (1, 1, 2), (2, 2, 1), (2, 5, 0), (2, 5, 2), (3, 5,
 
 def check_neighbors(pos, vel, k, pos_clip, vel_clip):
     b, n, _ = pos.shape
-    index, distance, valid = nearest_neighbors(pos, k)
+    index, distance, valid = knn(pos, k)
     assert index.shape == distance.shape == valid.shape == (b, n, k)
     assert valid.dtype == bool
     block = neighbor_block(pos, vel, index, valid, pos_clip, vel_clip)
@@ -198,7 +207,7 @@ def test_neighbors_break_ties_by_lower_index():
     pos = np.array([[[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, 0, -1], [2, 0, 0],
                      [0, -2, 0]]], dtype=float)
     vel = np.zeros_like(pos)
-    index, distance, valid = nearest_neighbors(pos, 6)
+    index, distance, valid = knn(pos, 6)
     assert list(index[0, 0]) == [1, 2, 3, 4, 5, 6]
     np.testing.assert_array_equal(distance[0, 0], [1, 1, 1, 1, 2, 2])
     # Drone 1 sees 0 and 5 at distance 1 (0 first), then 2, 3 and 4 farther.
@@ -209,7 +218,7 @@ def test_neighbors_break_ties_by_lower_index():
 def test_neighbor_relative_values_are_neighbour_minus_self():
     pos = np.array([[[1.0, 2.0, 3.0], [1.5, 1.0, 3.25]]])
     vel = np.array([[[0.1, 0.2, 0.3], [-0.4, 0.5, 0.0]]])
-    index, _, valid = nearest_neighbors(pos, 1)
+    index, _, valid = knn(pos, 1)
     block = neighbor_block(pos, vel, index, valid, 10.0, 6.0)
     np.testing.assert_allclose(block[0, 0], [0.5, -1.0, 0.25, -0.5, 0.3, -0.3])
     np.testing.assert_allclose(block[0, 1], [-0.5, 1.0, -0.25, 0.5, -0.3, 0.3])
@@ -219,7 +228,7 @@ def test_padding_slots_are_zero_even_when_drone_zero_is_far():
     # Padding points at index 0; its contents must not leak into the block.
     pos = np.array([[[5.0, 5.0, 5.0], [0.0, 0.0, 1.0]]])
     vel = np.array([[[3.0, 3.0, 3.0], [0.0, 0.0, 0.0]]])
-    index, distance, valid = nearest_neighbors(pos, 3)
+    index, distance, valid = knn(pos, 3)
     block = neighbor_block(pos, vel, index, valid, 10.0, 6.0)
     assert valid.sum() == 2
     np.testing.assert_array_equal(block[..., 6:], 0.0)
@@ -234,7 +243,7 @@ def test_sdf_matches_brute_force(b, n, m, spacing, sdf_clip):
     xy = rng.uniform(-4.0, 4.0, (b, n, 2))
     centers = rng.uniform(-4.0, 4.0, (b, m, 2))
     radius = rng.uniform(0.1, 0.5, (b, m))
-    sdf = obstacle_sdf(xy, centers, radius, spacing, sdf_clip)
+    sdf = sdf_of(xy, centers, radius, spacing, sdf_clip)
     assert sdf.shape == (b, n, 9)
     for w in range(b):
         np.testing.assert_allclose(sdf[w], brute_sdf(xy[w], centers[w], radius[w], spacing,
@@ -243,7 +252,7 @@ def test_sdf_matches_brute_force(b, n, m, spacing, sdf_clip):
 
 def test_sdf_grid_order_is_x_outer():
     # One cylinder of radius 0.2 far to +x: the ix = 2 column is closest, ix = 0 farthest.
-    sdf = obstacle_sdf(np.zeros((1, 1, 2)), np.array([[[3.0, 0.0]]]), np.array([[0.2]]),
+    sdf = sdf_of(np.zeros((1, 1, 2)), np.array([[[3.0, 0.0]]]), np.array([[0.2]]),
                        0.1, 10.0)[0, 0]
     for iy in range(3):
         assert sdf[3 * 2 + iy] < sdf[3 * 1 + iy] < sdf[3 * 0 + iy]
@@ -256,7 +265,7 @@ def test_sdf_is_negative_inside_a_cylinder():
     centers = np.array([[[1.0, -2.0], [3.0, 3.0]]])
     radius = np.array([[0.3, 0.4]])
     xy = np.array([[[1.0, -2.0], [1.15, -2.0]]])
-    sdf = obstacle_sdf(xy, centers, radius, 0.1, 10.0)
+    sdf = sdf_of(xy, centers, radius, 0.1, 10.0)
     assert sdf[0, 0, 4] == pytest.approx(-0.3)          # on the axis
     assert (sdf[0, 0] < 0).all() and (sdf[0, 1] < 0).all()
     assert sdf[0, 1, 4] == pytest.approx(0.15 - 0.3)
@@ -265,7 +274,7 @@ def test_sdf_is_negative_inside_a_cylinder():
 
 def test_sdf_without_cylinders_reads_clip():
     xy = np.random.default_rng(RNG_SEED + 5).uniform(-4, 4, (2, 6, 2))
-    sdf = obstacle_sdf(xy, np.zeros((2, 0, 2)), np.zeros((2, 0)), 0.1, 7.5)
+    sdf = sdf_of(xy, np.zeros((2, 0, 2)), np.zeros((2, 0)), 0.1, 7.5)
     assert sdf.shape == (2, 6, 9)
     np.testing.assert_array_equal(sdf, 7.5)
 
@@ -274,7 +283,7 @@ def test_sdf_is_clipped_above_only():
     centers = np.array([[[0.0, 0.0]]])
     radius = np.array([[0.3]])
     xy = np.array([[[0.0, 0.0], [0.5, 0.0], [4.0, 4.0]]])
-    sdf = obstacle_sdf(xy, centers, radius, 0.1, 0.5)
+    sdf = sdf_of(xy, centers, radius, 0.1, 0.5)
     assert sdf[0, 0, 4] == pytest.approx(-0.3)          # negative values are not clipped
     assert sdf[0, 1, 4] == pytest.approx(0.2)
     np.testing.assert_array_equal(sdf[0, 2], 0.5)

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from mjswarm_env import SwarmConfig, SwarmCore, rewards
+from mjswarm_env.observations import grid_obstacle_distance, pairwise_distance
 from mjswarm_env import crazyflie as cf
 from mjswarm_env.config import (COLLISION_TERMS, DEFAULT_REWARD_WEIGHTS, SHAPED_TERMS,
                                 MetricConfig, NoiseConfig, ObstacleConfig, RewardConfig,
@@ -90,7 +91,7 @@ def test_drone_contacts_threshold(direction):
     origin = np.array([1.0, -2.0, 3.0])
     pos = np.array([[origin, origin + (d - EPS) * u, origin + 5 * u,
                      origin + 5 * u + (d + EPS) * u]])
-    contact = rewards.drone_contacts(pos)
+    contact = rewards.drone_contacts(pairwise_distance(pos))
     expected = np.zeros((1, 4, 4), dtype=bool)
     expected[0, 0, 1] = expected[0, 1, 0] = True
     np.testing.assert_array_equal(contact, expected)
@@ -98,7 +99,7 @@ def test_drone_contacts_threshold(direction):
 
 def test_drone_contacts_is_symmetric_without_diagonal():
     pos = np.random.default_rng(3).uniform(0.0, 0.25, (3, 10, 3))
-    contact = rewards.drone_contacts(pos)
+    contact = rewards.drone_contacts(pairwise_distance(pos))
     reach = rewards.DRONE_COLLISION_DISTANCE
     for b in range(3):
         for i in range(10):
@@ -118,7 +119,7 @@ def test_obstacle_contacts_threshold_in_xy_only():
     xy = np.array([[[reach0 - EPS, 0.0], [0.0, -(reach0 + EPS)],
                     [3.0 + c * (reach1 - EPS), 1.0 + c * (reach1 - EPS)],
                     [3.0 - (reach1 + EPS), 1.0], [10.0, 10.0]]])
-    contact = rewards.obstacle_contacts(xy, centers, radius)
+    contact = rewards.obstacle_contacts(grid_obstacle_distance(xy, centers, radius, 0.1)[..., 4, :])
     expected = np.array([[[True, False], [False, False], [False, True], [False, False],
                           [False, False]]])
     np.testing.assert_array_equal(contact, expected)
@@ -142,24 +143,23 @@ def test_default_weights_are_the_papers():
     assert RewardConfig().proximity_range == pytest.approx(4 * 0.0325 * math.sqrt(2))
 
 
-def test_combine_applies_weights_and_scales():
+def test_term_factors_apply_weights_and_scales():
     weights = {name: float(i + 1) for i, name in enumerate(DEFAULT_REWARD_WEIGHTS)}
-    raw = {name: np.array([[-(i + 2.0), 0.5 * i]]) for i, name in enumerate(weights)}
     shaping, collision = 0.01, 3.0
-    out = rewards.combine(raw, weights, shaping, collision)
-    assert set(out) == set(raw)
-    for i, name in enumerate(weights):
+    factors = rewards.term_factors(weights, shaping, collision)
+    assert factors.shape == (len(rewards.TERMS),)
+    for i, name in enumerate(rewards.TERMS):
         scale = shaping if name in SHAPED_TERMS else collision
-        np.testing.assert_allclose(out[name], (i + 1.0) * scale * raw[name])
-    np.testing.assert_allclose(rewards.combine(raw, weights, shaping, 0.0)["proximity"], 0.0)
-    np.testing.assert_allclose(rewards.combine(raw, weights, 0.0, collision)["spin"], 0.0)
+        assert factors[i] == pytest.approx(weights[name] * scale)
+    assert rewards.term_factors(weights, shaping, 0.0)[rewards.TERMS.index("proximity")] == 0
+    assert rewards.term_factors(weights, 0.0, collision)[rewards.TERMS.index("spin")] == 0
 
 
-def test_combine_returns_only_the_given_terms():
-    out = rewards.combine({"drone_collision": np.array([-2.0])}, DEFAULT_REWARD_WEIGHTS,
-                          0.005, 0.5)
-    assert list(out) == ["drone_collision"]
-    np.testing.assert_allclose(out["drone_collision"], [-5.0])
+def test_term_factors_follow_the_default_weights():
+    factors = dict(zip(rewards.TERMS, rewards.term_factors(DEFAULT_REWARD_WEIGHTS, 0.005, 0.5)))
+    assert factors["drone_collision"] == pytest.approx(2.5)
+    assert factors["distance"] == pytest.approx(0.005)
+    assert factors["effort"] == pytest.approx(0.05 * 0.005)
 
 
 # --------------------------------------------------------------------------- SwarmCore helpers
