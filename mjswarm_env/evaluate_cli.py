@@ -18,6 +18,8 @@ from .controller import Controller
 from .evaluation import evaluate
 from .sweeps import DEFAULT_GRIDS, sweep
 
+CAMERAS = ("swarm", "overview", "top")    # video.CAMERAS, without importing the render stack
+
 INFERENCE_NOTE = ("inference: wall time of the controller call divided by the {b} worlds it "
                   "serves (ms per control step of one world's {n}-drone swarm)")
 
@@ -50,7 +52,8 @@ def build_parser() -> argparse.ArgumentParser:
     pics = p.add_argument_group("pictures (the 'render' extra)")
     pics.add_argument("--video", choices=("gif", "mp4"), nargs="?", const="gif",
                       help="write a video of the first episode (mp4 needs imageio-ffmpeg)")
-    pics.add_argument("--camera", default="overview", choices=("overview", "top"))
+    pics.add_argument("--camera", default="swarm", choices=CAMERAS,
+                      help="swarm: framed on the flown volume; overview/top: scene cameras")
     pics.add_argument("--plot", action="store_true",
                       help="write a top-down trajectory map of the first episode")
     sw = p.add_argument_group("scaling sweep")

@@ -102,8 +102,9 @@ class SwarmParallelEnv(ParallelEnv):
             return None
         model, data = self.core.models[0], self.core.datas[0]
         if self._viewer is None:
-            self._viewer = (OffscreenRenderer(model) if self.render_mode == "rgb_array"
-                            else HumanViewer(model, data))
+            index = self.core.index
+            self._viewer = (OffscreenRenderer(model, index=index)
+                            if self.render_mode == "rgb_array" else HumanViewer(model, data, index))
         return self._viewer.render(data) if self.render_mode == "rgb_array" \
             else self._viewer.render()
 

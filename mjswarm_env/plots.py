@@ -105,6 +105,9 @@ def plot_metric_vs_parameter(curves: Mapping[str, tuple[Sequence[float], Sequenc
             ax.plot(values, [row[metric] for row in rows], marker="o", label=label)
         if log_x:
             ax.set_xscale("log", base=2)
+            ax.minorticks_off()
+        ticks = sorted({float(v) for values, _ in curves.values() for v in values})
+        ax.set_xticks(ticks, [f"{v:g}" for v in ticks])
         if metric.endswith("_rate"):
             ax.set_ylim(-0.03, 1.03)
         ax.set_xlabel(PARAMETER_LABELS.get(parameter, parameter))

@@ -7,9 +7,10 @@ shipped with ``mjswarm_env``) or call ``register_controller(name, factory)`` bef
 ``make_controller`` runs (anything else). ``make_controller`` also accepts
 ``"package.module:factory"`` for a factory that was never registered.
 
-Trained policies come from the trainer: ``load_policy(path, config, layout)`` imports
+Trained policies come from the trainer: ``load_policy(path, config)`` imports
 ``POLICY_LOADER`` (``mjswarm_train``, which needs torch) only when called. Its contract:
-``load_controller(path, *, config, layout) -> Controller``.
+``loader(path) -> Controller``; a controller with a ``layout`` attribute is checked against
+the configuration's observation layout.
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ _BUILTIN: dict[str, str] = {
     "hover": "mjswarm_env.registry:hover_factory",
 }
 _REGISTERED: dict[str, ControllerFactory] = {}
-POLICY_LOADER = "mjswarm_train.evaluation:load_controller"
+POLICY_LOADER = "mjswarm_train.export:PolicyController.load"
 
 
 def hover_factory(config: SwarmConfig, layout: ObservationLayout) -> Controller:
@@ -58,10 +59,18 @@ def controller_names() -> list[str]:
     return sorted({*_BUILTIN, *_REGISTERED})
 
 
-def _import(target: str, what: str) -> object:
+def _resolve(target: str) -> object:
+    """``"package.module:attr.sub"`` -> the object (ImportError / AttributeError if not)."""
     module, _, attr = target.partition(":")
+    obj = importlib.import_module(module)
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def _import(target: str, what: str) -> object:
     try:
-        return getattr(importlib.import_module(module), attr)
+        return _resolve(target)
     except (ImportError, AttributeError) as exc:
         raise ValueError(f"{what} {target!r} could not be imported ({exc})") from exc
 
@@ -85,12 +94,19 @@ def make_controller(name: str, config: SwarmConfig,
 def load_policy(path: str, config: SwarmConfig,
                 layout: ObservationLayout | None = None) -> Controller:
     """A trained policy at ``path`` as a Controller, through the trainer's loader."""
-    module, _, attr = POLICY_LOADER.partition(":")
     try:
-        loader = getattr(importlib.import_module(module), attr)
+        loader = _resolve(POLICY_LOADER)
     except (ImportError, AttributeError) as exc:
         raise RuntimeError(
             f"--policy needs the trainer ({POLICY_LOADER}): install it with "
             f"pip install '.[train]' (mjswarm_train, torch, stable-baselines3); "
             f"the import failed: {exc}") from exc
-    return loader(path, config=config, layout=layout or layout_for(config))
+    controller = loader(path)
+    layout = layout or layout_for(config)
+    own = getattr(controller, "layout", None)
+    if own is not None and own.size != layout.size:
+        raise ValueError(f"policy {str(path)!r} reads {own.size} observation values per "
+                         f"drone (K = {own.num_neighbors}); the configuration gives "
+                         f"{layout.size} (K = {layout.num_neighbors}): pass the policy's "
+                         f"--num-neighbors")
+    return controller

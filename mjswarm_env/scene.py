@@ -7,6 +7,11 @@ MuJoCo's midphase keeps one bounding-volume tree per body, built at compile time
 world-body geom moved through ``model.geom_pos`` afterwards silently stops colliding.
 Drones are attached first so that their bodies, free joints and wrench rows are
 contiguous: ``qpos.reshape(N, 7)`` etc. are views.
+
+The asset's visual geometry (group 1: PCB, arms, motors, propellers) is taken out of the
+physics model and drawn at render time from a ``DroneVisual`` template: MuJoCo computes
+the pose of every geom at every step, and those 15 geoms per drone cost 36 % of a physics
+step for 8 drones (26 -> 16.6 us measured here).
 """
 from __future__ import annotations
 
@@ -38,6 +43,33 @@ def drone_color(i: int, n: int) -> list[float]:
     h = (i * 0.618033988749895) % 1.0
     r, g, b = (np.clip(np.abs(((h * 6 + k) % 6) - 3) - 1, 0, 1) for k in (0, 4, 2))
     return [float(r), float(g), float(b), 1.0]
+
+
+VISUAL_GROUP = 1
+
+
+@dataclass(frozen=True)
+class DroneVisual:
+    """The asset's visual geoms in the drone's body frame, for render-time drawing."""
+    type: np.ndarray     # [G] mjtGeom
+    size: np.ndarray     # [G, 3]
+    pos: np.ndarray      # [G, 3] m, body frame
+    mat: np.ndarray      # [G, 3, 3] geom -> body rotation
+    rgba: np.ndarray     # [G, 4]
+
+
+def drone_visual() -> DroneVisual:
+    """Read the visual template from the compiled Crazyflie asset."""
+    model = crazyflie_spec().compile()
+    g = np.flatnonzero(model.geom_group == VISUAL_GROUP)
+    mat = np.zeros((len(g), 9))
+    for k, q in enumerate(model.geom_quat[g]):
+        mujoco.mju_quat2Mat(mat[k], q)
+    matid = model.geom_matid[g]
+    rgba = np.where(matid[:, None] >= 0, model.mat_rgba[np.maximum(matid, 0)],
+                    model.geom_rgba[g])
+    return DroneVisual(type=model.geom_type[g].copy(), size=model.geom_size[g].copy(),
+                       pos=model.geom_pos[g].copy(), mat=mat.reshape(-1, 3, 3), rgba=rgba)
 
 
 @dataclass(frozen=True)
@@ -102,6 +134,8 @@ def build_spec(config: SwarmConfig) -> mujoco.MjSpec:
     _add_room(spec)
     drone = crazyflie_spec()
     spec.copy_during_attach = True     # attach copies, so one child spec serves N drones
+    for geom in [g for g in drone.geoms if g.group == VISUAL_GROUP]:
+        drone.delete(geom)          # drawn at render time (see the module docstring)
     for i in range(n):              # drones first: contiguous body / joint / dof ranges
         frame = spec.worldbody.add_frame(pos=[0, 0, 1 + 0.2 * i])
         spec.attach(drone, prefix=f"drone{i}/", frame=frame)

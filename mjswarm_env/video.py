@@ -2,9 +2,12 @@
 
 Replaying needs only kinematics: each frame writes the recorded drone poses and goals into a
 fresh ``MjData`` of the same scene, runs ``mj_kinematics`` and ``mj_camlight`` and renders. The picture is that of
-the evaluated episode without re-running its controller. The scene's ``overview`` camera
-frames the whole room, hence the whole swarm (every drone is inside the room); ``top`` looks
-straight down. Needs the ``render`` extra (PyOpenGL, imageio, pillow); GIF is written by
+the evaluated episode without re-running its controller. Cameras: ``swarm`` (default) is a
+fixed free camera aimed at the box that every drone position and goal of the episode spans,
+far enough back to frame all of it; the scene's ``overview`` frames the whole room and
+``top`` looks straight down. The cylinders of the render-only model are cut away at a low
+height (``VideoOptions.cutaway``) so that a camera above the room sees the drones between
+them; the physics never sees that model. Needs the ``render`` extra (PyOpenGL, imageio, pillow); GIF is written by
 pillow, MP4 by imageio's FFmpeg plugin (``pip install imageio-ffmpeg``).
 """
 from __future__ import annotations
@@ -16,23 +19,28 @@ from typing import Iterable
 import mujoco
 import numpy as np
 
+from .arena import ROOM_HEIGHT
 from .config import SwarmConfig
 from .evaluation import Trajectory
 from .render import OffscreenRenderer
 from .scene import build_model, place_obstacles
 
 FORMATS = (".gif", ".mp4")
-CAMERAS = ("overview", "top")
+CAMERAS = ("swarm", "overview", "top")
+SWARM_ELEVATION = -55.0      # deg, view angle of the "swarm" camera below the horizon
 
 
 @dataclass(frozen=True, kw_only=True)
 class VideoOptions:
     """How a trajectory becomes a video: frame size (pixels), camera and frame rate."""
-    width: int = 640
-    height: int = 480
-    camera: str = "overview"
-    fps: float = 25.0          # frames per second of the video, played in real time
+    width: int = 480
+    height: int = 360
+    camera: str = "swarm"      # "swarm" frames the flown volume; or a scene camera
+    fps: float = 20.0          # frames per second of the video, played in real time
     max_frames: int = 600      # a longer episode is subsampled further to stay below this
+    cutaway: float | None = 4.0  # m, draw cylinders only this tall (raised to clear the
+    #                              highest drone by 0.5 m) so the camera sees over them;
+    #                              None draws them floor to ceiling
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("width", 16, 1280), ("height", 16, 960), ("max_frames", 1, 10**5)):
@@ -47,6 +55,10 @@ class VideoOptions:
                 or not 1 <= self.fps <= 100:
             raise ValueError(f"video.fps = {self.fps!r} is invalid; allowed: a number in "
                              f"[1, 100]")
+        if self.cutaway is not None and (isinstance(self.cutaway, bool) or not isinstance(
+                self.cutaway, (int, float)) or not 0.5 <= self.cutaway <= ROOM_HEIGHT):
+            raise ValueError(f"video.cutaway = {self.cutaway!r} is invalid; allowed: None or "
+                             f"a height in [0.5, {ROOM_HEIGHT}] m")
 
 
 def frame_rows(trajectory: Trajectory, options: VideoOptions) -> np.ndarray:
@@ -55,6 +67,36 @@ def frame_rows(trajectory: Trajectory, options: VideoOptions) -> np.ndarray:
     every = max(1, round(1.0 / (options.fps * trajectory.control_dt)))
     every = max(every, -(-rows // options.max_frames))
     return np.arange(0, rows, every)
+
+
+def swarm_camera(trajectory: Trajectory, fovy: float, aspect: float) -> mujoco.MjvCamera:
+    """A free camera that sees every drone position and goal of ``trajectory``.
+
+    Aimed at the centre of their bounding box from ``SWARM_ELEVATION``; the distance fits the
+    box's bounding sphere (at least 1.5 m across) into the vertical and horizontal view.
+    """
+    points = np.concatenate([trajectory.position.reshape(-1, 3),
+                             trajectory.goal.reshape(-1, 3)])
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.75) + 0.3
+    half = np.radians(fovy) / 2
+    half = min(half, np.arctan(np.tan(half) * aspect))
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = (lo + hi) / 2
+    cam.distance = radius / np.sin(half)
+    cam.azimuth, cam.elevation = 90.0, SWARM_ELEVATION
+    return cam
+
+
+def _cut_cylinders(model: mujoco.MjModel, data: mujoco.MjData, index, trajectory: Trajectory,
+                   cutaway: float) -> None:
+    """Shorten the cylinders of this render-only model copy to the cut-away height."""
+    height = min(max(cutaway, float(trajectory.position[..., 2].max()) + 0.5), ROOM_HEIGHT)
+    geoms = index.obstacle_geoms
+    model.geom_size[geoms, 1] = height / 2
+    model.geom_rbound[geoms] = np.hypot(model.geom_size[geoms, 0], height / 2)
+    data.mocap_pos[index.obstacle_mocap, 2] = height / 2
 
 
 def render_frames(trajectory: Trajectory, config: SwarmConfig,
@@ -67,7 +109,14 @@ def render_frames(trajectory: Trajectory, config: SwarmConfig,
         raise ValueError(f"trajectory has {trajectory.qpos.shape[1]} drones; config has {n}")
     data = mujoco.MjData(model)
     place_obstacles(data, index, trajectory.obstacle_xy)
-    renderer = OffscreenRenderer(model, options.width, options.height, options.camera)
+    if options.cutaway is not None:
+        _cut_cylinders(model, data, index, trajectory, options.cutaway)
+    scene_camera = "overview" if options.camera == "swarm" else options.camera
+    renderer = OffscreenRenderer(model, options.width, options.height, scene_camera)
+    if options.camera == "swarm":
+        # mujoco.Renderer.update_scene takes an MjvCamera where it takes a camera name.
+        renderer.camera = swarm_camera(trajectory, model.vis.global_.fovy,
+                                       options.width / options.height)
     frames = []
     try:
         for t in frame_rows(trajectory, options):

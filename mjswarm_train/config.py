@@ -101,14 +101,25 @@ class VecEnvSection:
 
     ``direct``: ``SwarmVecEnv`` over one batched ``SwarmCore`` (default: measured faster,
     see the README section). ``supersuit``: PettingZoo env -> SuperSuit
-    ``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1`` (no replay, no curriculum).
+    ``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1`` (no collision replay).
+
+    ``normalize_obs``: SB3 ``VecNormalize`` running mean/variance of the observation,
+    clipped to +-``clip_obs`` standard deviations; the final statistics are baked into the
+    export. ``normalize_reward``: VecNormalize's discounted-return scaling of the reward.
     """
     backend: str = "direct"
     num_worlds: int = 16
+    normalize_obs: bool = True
+    normalize_reward: bool = False
+    clip_obs: float = 10.0
 
     def __post_init__(self) -> None:
         _choice("vec_env", "backend", self.backend, BACKENDS)
         _number("vec_env", "num_worlds", self.num_worlds, 1, 4096, integer=True)
+        for name in ("normalize_obs", "normalize_reward"):
+            if not isinstance(getattr(self, name), bool):
+                _fail("vec_env", name, getattr(self, name), "true or false")
+        _number("vec_env", "clip_obs", self.clip_obs, 0.0, 1e6, lo_open=True)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -239,7 +250,8 @@ class RunSection:
     """Length, seeding, logging, evaluation and checkpoint cadence (drone-steps)."""
     total_timesteps: int = 1_000_000
     seed: int = 0
-    threads: int = 2
+    threads: int = 2              # torch threads for the PPO update
+    rollout_threads: int = 1      # torch threads while collecting (small batches: 1 is best)
     eval_every: int = 500_000     # 0 = only at the end
     eval_episodes: int = 20       # episodes per evaluation (each of num_drones drones)
     checkpoint_every: int = 500_000
@@ -252,6 +264,7 @@ class RunSection:
         _number("run", "total_timesteps", self.total_timesteps, 1, 10**13, integer=True)
         _number("run", "seed", self.seed, 0, 2**32 - 1, integer=True)
         _number("run", "threads", self.threads, 1, 256, integer=True)
+        _number("run", "rollout_threads", self.rollout_threads, 1, 256, integer=True)
         _number("run", "eval_every", self.eval_every, 0, 10**13, integer=True)
         _number("run", "eval_episodes", self.eval_episodes, 1, 10**6, integer=True)
         _number("run", "checkpoint_every", self.checkpoint_every, 0, 10**13, integer=True)

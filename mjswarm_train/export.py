@@ -3,7 +3,8 @@
 An export is two files in one directory:
 
 - ``policy.safetensors``: the actor's tensors (``networks.Actor`` state dict: the actor's
-  encoder, head MLP, action layer and log-std), float32;
+  encoder, head MLP, action layer and log-std in float32; the input normalisation's
+  ``obs_mean`` / ``obs_var`` in float64);
 - ``policy.json``: the description: ``format``/``version``, the network (``policy``: kind,
   hidden, heads, activation, head_layers), ``observation_layout``
   (``ObservationLayout.to_dict()``), ``action_dim``, ``action_mapping`` (policy output
@@ -81,15 +82,27 @@ def actor_from_sb3(model, spec: dict[str, Any]) -> Actor:
 
 
 def export_policy(model, config: TrainConfig, layout: ObservationLayout, out_dir: str | Path,
-                  timesteps: int | None = None) -> Path:
-    """Write ``policy.safetensors`` + ``policy.json`` into ``out_dir``; returns the dir."""
+                  normalizer=None, timesteps: int | None = None) -> Path:
+    """Write ``policy.safetensors`` + ``policy.json`` into ``out_dir``; returns the dir.
+
+    ``normalizer``: the SB3 ``VecNormalize`` the model was trained behind (its observation
+    statistics become the actor's input normalisation), or None.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     spec = policy_spec(config, layout, model.num_timesteps if timesteps is None else timesteps)
+    if normalizer is not None and normalizer.norm_obs:
+        spec["input_normalization"] = {"clip": float(normalizer.clip_obs),
+                                       "epsilon": float(normalizer.epsilon)}
     actor = actor_from_sb3(model, spec)
+    if normalizer is not None and normalizer.norm_obs:
+        with torch.no_grad():
+            actor.obs_mean.copy_(torch.from_numpy(np.asarray(normalizer.obs_rms.mean,
+                                                             dtype=np.float64)))
+            actor.obs_var.copy_(torch.from_numpy(np.asarray(normalizer.obs_rms.var,
+                                                            dtype=np.float64)))
     spec["parameters"] = int(sum(p.numel() for p in actor.parameters()))
-    tensors = {k: v.detach().to(torch.float32).contiguous().clone()
-               for k, v in actor.state_dict().items()}
+    tensors = {k: v.detach().contiguous().clone() for k, v in actor.state_dict().items()}
     tmp = out / f".{WEIGHTS}.tmp"
     save_file(tensors, str(tmp), metadata={"format": FORMAT, "version": str(VERSION)})
     os.replace(tmp, out / WEIGHTS)

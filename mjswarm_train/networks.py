@@ -117,15 +117,27 @@ def make_encoder(kind: str, layout: dict[str, Any], hidden: int, heads: int,
 
 
 class Actor(nn.Module):
-    """The deterministic actor of an export: encoder -> head MLP -> 4 means in policy space.
+    """The deterministic actor of an export: [input normalisation] -> encoder -> head MLP
+    -> 4 means in policy space.
 
-    ``forward(obs[batch, D]) -> [batch, 4]`` unclipped Gaussian means; ``log_std`` [4] is
-    kept for completeness (the exported controller acts with the mean).
+    ``forward(obs[batch, D]) -> [batch, 4]`` unclipped Gaussian means of raw (env)
+    observations. With ``spec["input_normalization"]`` (VecNormalize's statistics) the
+    observation is first mapped to ``clip((obs - obs_mean) / sqrt(obs_var + epsilon),
+    -clip, clip)``. ``log_std`` [4] is kept for completeness (the controller acts with the
+    mean).
     """
 
     def __init__(self, spec: dict[str, Any]) -> None:
         super().__init__()
         p = spec["policy"]
+        size = spec["observation_layout"]["size"]
+        norm = spec.get("input_normalization")
+        self.normalize = norm is not None
+        self.clip = float(norm["clip"]) if norm else 0.0
+        self.epsilon = float(norm["epsilon"]) if norm else 0.0
+        # float64 like VecNormalize, so normalised inputs match SB3's bit for bit
+        self.register_buffer("obs_mean", torch.zeros(size, dtype=torch.float64))
+        self.register_buffer("obs_var", torch.ones(size, dtype=torch.float64))
         self.encoder = make_encoder(p["kind"], spec["observation_layout"], p["hidden"],
                                     p["heads"], p["activation"])
         sizes = [self.encoder.features_dim, *p["head_layers"]]
@@ -134,4 +146,7 @@ class Actor(nn.Module):
         self.log_std = nn.Parameter(torch.zeros(spec["action_dim"]))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        if self.normalize:
+            x = (obs.double() - self.obs_mean) / torch.sqrt(self.obs_var + self.epsilon)
+            obs = torch.clamp(x, -self.clip, self.clip).float()
         return self.action(self.head(self.encoder(obs)))

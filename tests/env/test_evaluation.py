@@ -5,7 +5,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjswarm_env import SwarmConfig, SwarmCore, evaluate_cli, evaluation, registry
+from mjswarm_env import (ObservationLayout, SwarmConfig, SwarmCore, evaluate_cli, evaluation,
+                         registry)
 from mjswarm_env import crazyflie as cf
 from mjswarm_env.config import MetricConfig, NoiseConfig, ObstacleConfig, TimingConfig
 from mjswarm_env.evaluation import episode_seed, evaluate
@@ -205,6 +206,29 @@ def test_registry_hooks():
         registry.make_controller("nope", config)
     via_path = registry.make_controller("mjswarm_env.registry:hover_factory", config)
     assert type(via_path).__name__ == "HoverController"
+
+
+class FakePolicy(ConstantHover):
+    """Stands in for the trainer's PolicyController: ``load(path)`` with a layout."""
+
+    def __init__(self, layout):
+        super().__init__()
+        self.layout = layout
+
+    @classmethod
+    def load(cls, path):
+        return cls(ObservationLayout(3 if "k3" in str(path) else 2))
+
+
+def test_policy_loader_hook(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(registry, "POLICY_LOADER", f"{__name__}:FakePolicy.load")
+    config = quiet_config(2, 5)
+    assert isinstance(registry.load_policy("p", config), FakePolicy)
+    with pytest.raises(ValueError, match="reads 46 observation values"):
+        registry.load_policy("p_k3", config)
+    evaluate_cli.main(["--policy", "p", "--num-drones", "2", "--episode-steps", "5",
+                       "--episodes", "1", "--out", str(tmp_path), "--no-progress"])
+    assert "| policy p |" in capsys.readouterr().out
 
 
 def test_cli_end_to_end(tmp_path, capsys):

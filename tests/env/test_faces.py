@@ -192,3 +192,24 @@ def test_human_render_without_display_raises(monkeypatch):
     with pytest.raises(RuntimeError, match="display"):
         env.render()
     env.close()
+
+
+def test_render_time_drone_visuals_follow_the_drones():
+    import mujoco
+    from mjswarm_env.render import add_drone_geoms
+    from mjswarm_env.scene import drone_visual
+    core = SwarmCore(SwarmConfig(num_drones=3), 1)
+    core.reset(seed=2)
+    model, data = core.models[0], core.datas[0]
+    scene = mujoco.MjvScene(model, maxgeom=1000)
+    mujoco.mjv_updateScene(model, data, mujoco.MjvOption(), None, mujoco.MjvCamera(),
+                           mujoco.mjtCatBit.mjCAT_ALL, scene)
+    before = scene.ngeom
+    visual = drone_visual()
+    add_drone_geoms(scene, data, core.index, visual)
+    assert scene.ngeom == before + 3 * len(visual.type)
+    # the first visual geom of drone 1 sits at its body pose times the template offset
+    g = scene.geoms[before + len(visual.type)]
+    body = core.index.drone_bodies.start + 1
+    expected = data.xpos[body] + data.xmat[body].reshape(3, 3) @ visual.pos[0]
+    np.testing.assert_allclose(g.pos, expected, atol=1e-6)

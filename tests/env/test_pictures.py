@@ -9,7 +9,7 @@ from mjswarm_env.evaluation import Trajectory
 
 iio = pytest.importorskip("imageio.v3")
 pytest.importorskip("matplotlib")
-from mjswarm_env import plots, video  # noqa: E402
+from mjswarm_env import evaluate_cli, plots, video  # noqa: E402
 
 N, T = 3, 40
 CONFIG = SwarmConfig.from_kwargs(num_drones=N, obstacle_density=3 / 64)
@@ -39,9 +39,10 @@ def assert_picture(img):
     assert len(colors) > 20 and img[..., :3].std() > 10
 
 
-def test_video_frames_show_the_swarm_moving(tmp_path):
+@pytest.mark.parametrize("camera", ["swarm", "top"])
+def test_video_frames_show_the_swarm_moving(tmp_path, camera):
     traj = made_trajectory()
-    opts = video.VideoOptions(width=160, height=120, camera="top", fps=25)
+    opts = video.VideoOptions(width=160, height=120, camera=camera, fps=25)
     frames = video.render_frames(traj, CONFIG, opts)
     assert len(frames) == len(video.frame_rows(traj, opts)) == 11
     for f in frames:
@@ -59,6 +60,9 @@ def test_video_options_and_formats(tmp_path):
         video.VideoOptions(camera="side")
     with pytest.raises(ValueError, match="video.width"):
         video.VideoOptions(width=4)
+    with pytest.raises(ValueError, match="video.cutaway"):
+        video.VideoOptions(cutaway=20.0)
+    assert video.CAMERAS == evaluate_cli.CAMERAS
     frames = [np.zeros((16, 16, 3), np.uint8)] * 2
     with pytest.raises(ValueError, match="suffixes"):
         video.write_video(frames, tmp_path / "clip.avi")

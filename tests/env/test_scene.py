@@ -92,19 +92,28 @@ def test_the_only_colliding_drone_geom_is_a_cylinder_of_the_collision_radius(mod
         np.testing.assert_allclose(model.geom_pos[collision], 0.0, atol=1e-12)
         assert model.geom_contype[collision] != 0 and model.geom_conaffinity[collision] != 0
         geoms = body_geoms(model, body_id(model, f"drone{i}/cf"))
-        visual = geoms[geoms != collision]
-        assert len(visual) >= 4, "expected visual geometry on the drone body"
-        assert np.all(model.geom_contype[visual] == 0)
-        assert np.all(model.geom_conaffinity[visual] == 0)
+        others = geoms[geoms != collision]
+        # The physics model keeps only the (non-colliding) marker: visuals are render-time.
+        assert np.all(model.geom_contype[others] == 0)
+        assert np.all(model.geom_conaffinity[others] == 0)
+        assert not np.any(model.geom_group[others] == scene.VISUAL_GROUP)
 
 
-def test_visual_motors_sit_on_the_rotor_positions_in_motor_order(model):
-    """The MJCF's motor cylinders (M1..M4 in file order) match crazyflie.ROTOR_XY."""
-    geoms = body_geoms(model, body_id(model, "drone0/cf"))
-    motors = [g for g in geoms if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
-              and model.geom_size[g, 0] == pytest.approx(0.004)]
+def test_asset_visual_geometry_is_massless_and_never_collides():
+    drone = scene.crazyflie_spec().compile()
+    visual = np.flatnonzero(drone.geom_group == scene.VISUAL_GROUP)
+    assert len(visual) >= 4, "expected visual geometry in the asset"
+    assert np.all(drone.geom_contype[visual] == 0) and np.all(drone.geom_conaffinity[visual] == 0)
+    assert drone.body_mass[body_id(drone, "cf")] == pytest.approx(cf.MASS)
+
+
+def test_visual_motors_sit_on_the_rotor_positions_in_motor_order():
+    """The asset's motor cylinders (M1..M4 in file order) match crazyflie.ROTOR_XY."""
+    vis = scene.drone_visual()
+    motors = [g for g in range(len(vis.type)) if vis.type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
+              and vis.size[g, 0] == pytest.approx(0.004)]
     assert len(motors) == 4
-    np.testing.assert_allclose(model.geom_pos[motors, :2], cf.ROTOR_XY, atol=1e-9)
+    np.testing.assert_allclose(vis.pos[motors, :2], cf.ROTOR_XY, atol=1e-9)
 
 
 def test_crazyflie_asset_is_package_data_found_from_any_cwd(tmp_path, monkeypatch):
