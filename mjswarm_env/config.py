@@ -16,6 +16,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import crazyflie as cf
+from .layout import NEIGHBOR_OBS, OBSTACLE_OBS, ObservationLayout
 
 SCENARIOS = ("random_goals", "same_goal", "mix")
 MAX_DRONES = 128
@@ -80,14 +81,36 @@ class ObstacleConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class ObservationConfig:
-    """Per-drone observation: own state, K nearest neighbours, 3 x 3 SDF."""
+    """Per-drone observation: own state, K nearest neighbours, 3 x 3 SDF (the paper's).
+
+    Ablations (paper section IV-A): ``neighbor_obs="in_range"`` senses every neighbour
+    within ``neighbor_range`` (at most ``num_neighbors``) with a validity mask;
+    ``obstacle_obs="nearest"`` observes the ``num_obstacles`` nearest cylinders instead
+    of the SDF. ``layout`` describes the resulting vector.
+    """
     num_neighbors: int = 2
     rel_pos_clip: float = 10.0    # m, neighbour relative position clipped per axis
     rel_vel_clip: float = 6.0     # m/s, neighbour relative velocity clipped per axis
     sdf_spacing: float = 0.1      # m, grid spacing of the 3 x 3 SDF
     sdf_clip: float = 10.0        # m, SDF values above this (or with no obstacle) read this
+    neighbor_obs: str = "k_nearest"
+    neighbor_range: float = 4.0   # m, sensing range of neighbor_obs="in_range"
+    obstacle_obs: str = "sdf"
+    num_obstacles: int = 2        # L nearest cylinders of obstacle_obs="nearest"
+
+    @property
+    def layout(self) -> ObservationLayout:
+        return ObservationLayout(
+            self.num_neighbors, neighbor_obs=self.neighbor_obs, obstacle_obs=self.obstacle_obs,
+            num_obstacles=self.num_obstacles if self.obstacle_obs == "nearest" else 0)
 
     def __post_init__(self) -> None:
+        if self.neighbor_obs not in NEIGHBOR_OBS:
+            _fail("observation", "neighbor_obs", self.neighbor_obs, f"one of {NEIGHBOR_OBS}")
+        if self.obstacle_obs not in OBSTACLE_OBS:
+            _fail("observation", "obstacle_obs", self.obstacle_obs, f"one of {OBSTACLE_OBS}")
+        _number("observation", "neighbor_range", self.neighbor_range, 0.0, 100.0, lo_open=True)
+        _number("observation", "num_obstacles", self.num_obstacles, 1, 64, integer=True)
         _number("observation", "num_neighbors", self.num_neighbors, 0, MAX_DRONES - 1,
                 integer=True)
         _number("observation", "rel_pos_clip", self.rel_pos_clip, 0.0, 100.0, lo_open=True)

@@ -20,7 +20,6 @@ from . import arena, dynamics, metrics, observations, rewards, scenarios
 from . import crazyflie as cf
 from .config import SwarmConfig
 from .controller import WorldState
-from .layout import ObservationLayout
 from .physics import BatchedPhysics
 from .scene import build_model
 
@@ -45,7 +44,7 @@ class SwarmCore:
         if isinstance(num_worlds, bool) or not isinstance(num_worlds, int) or num_worlds < 1:
             raise ValueError(f"num_worlds = {num_worlds!r} is invalid; allowed: an integer >= 1")
         self.num_worlds = num_worlds
-        self.layout = ObservationLayout(self.config.observation.num_neighbors)
+        self.layout = self.config.observation.layout
         model, self.index = build_model(self.config)
         self.physics = BatchedPhysics(model, self.index, num_worlds)
         self.models, self.datas = self.physics.models, self.physics.datas
@@ -224,16 +223,26 @@ class SwarmCore:
                                      omega + noise[..., 6:9], noisy_pos[..., 2])
         pair = observations.pairwise_distance(pos)
         index, near, valid = observations.nearest_neighbors(pair, cfg.num_neighbors)
-        neigh = observations.neighbor_block(pos, vel, index, valid, cfg.rel_pos_clip,
-                                            cfg.rel_vel_clip)
-        grid = observations.grid_obstacle_distance(pos[..., :2], a["obstacle_xy"],
-                                                   a["obstacle_radius"], cfg.sdf_spacing)
-        sdf = observations.obstacle_sdf(grid, cfg.sdf_clip)
-        obs = np.concatenate([own, neigh, sdf], axis=-1).astype(np.float32)
+        if cfg.neighbor_obs == "in_range":
+            valid = valid & (near <= cfg.neighbor_range)
+        blocks = [own, observations.neighbor_block(pos, vel, index, valid, cfg.rel_pos_clip,
+                                                   cfg.rel_vel_clip)]
+        if cfg.neighbor_obs == "in_range":
+            blocks.append(valid)
+        xy, centers, radius = pos[..., :2], a["obstacle_xy"], a["obstacle_radius"]
+        if cfg.obstacle_obs == "sdf":
+            grid = observations.grid_obstacle_distance(xy, centers, radius, cfg.sdf_spacing)
+            centre = grid[..., observations.SDF_CENTER, :]
+            blocks.append(observations.obstacle_sdf(grid, cfg.sdf_clip))
+        else:
+            centre = observations.surface_distance(xy[:, :, None], centers, radius)[..., 0, :]
+            blocks.append(observations.nearest_obstacles(xy, centers, radius, centre,
+                                                         cfg.num_obstacles))
+        obs = np.concatenate(blocks, axis=-1).astype(np.float32)
         rel_goal = pos - a["goal"]
         geometry = {"position": pos, "rel_goal": rel_goal, "omega": omega, "rotation": rot,
                     "pair_distance": pair, "neighbor_distance": near, "neighbor_valid": valid,
-                    "obstacle_distance": grid[..., 4, :],
+                    "obstacle_distance": centre,
                     "goal_distance": np.sqrt(np.einsum("...i,...i", rel_goal, rel_goal))}
         return obs, geometry
 

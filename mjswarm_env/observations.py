@@ -100,18 +100,29 @@ def neighbor_block(position: np.ndarray, velocity: np.ndarray, index: np.ndarray
     return block.reshape(b, n, 6 * k)
 
 
+SDF_CENTER = 4                   # the grid point at the drone itself
+
+
+def surface_distance(points_xy: np.ndarray, centers: np.ndarray,
+                     radius: np.ndarray) -> np.ndarray:
+    """Signed distance [B, N, P, M] from points [B, N, P, 2] to each cylinder surface.
+
+    centers: [B, M, 2] cylinder axes (m); radius: [B, M] (m). Value = distance to the
+    axis - radius (negative inside).
+    """
+    dx = points_xy[..., None, 0] - centers[:, None, None, :, 0]
+    dy = points_xy[..., None, 1] - centers[:, None, None, :, 1]
+    return np.sqrt(dx * dx + dy * dy) - radius[:, None, None, :]
+
+
 def grid_obstacle_distance(position_xy: np.ndarray, centers: np.ndarray, radius: np.ndarray,
                            spacing: float) -> np.ndarray:
-    """Signed distance [B, N, 9, M] from each 3 x 3 grid point to each cylinder surface.
+    """``surface_distance`` [B, N, 9, M] of the 3 x 3 grid around each drone [B, N, 2].
 
-    position_xy: [B, N, 2] (m); centers: [B, M, 2] cylinder axes (m); radius: [B, M] (m).
-    Value = distance to the axis - radius (negative inside). Grid point 4 is the drone
-    itself, which the obstacle-collision check reuses.
+    Grid point ``SDF_CENTER`` is the drone itself, which the collision check reuses.
     """
-    points = position_xy[:, :, None, :] + spacing * SDF_OFFSETS            # [B, N, 9, 2]
-    dx = points[..., None, 0] - centers[:, None, None, :, 0]               # [B, N, 9, M]
-    dy = points[..., None, 1] - centers[:, None, None, :, 1]
-    return np.sqrt(dx * dx + dy * dy) - radius[:, None, None, :]
+    return surface_distance(position_xy[:, :, None, :] + spacing * SDF_OFFSETS, centers,
+                            radius)
 
 
 def obstacle_sdf(grid_distance: np.ndarray, clip: float) -> np.ndarray:
@@ -120,3 +131,22 @@ def obstacle_sdf(grid_distance: np.ndarray, clip: float) -> np.ndarray:
     if grid_distance.shape[-1] == 0:
         return np.full(grid_distance.shape[:-1], clip)
     return np.minimum(grid_distance.min(axis=-1), clip)
+
+
+def nearest_obstacles(position_xy: np.ndarray, centers: np.ndarray, radius: np.ndarray,
+                      centre_distance: np.ndarray, count: int) -> np.ndarray:
+    """Ablation block [B, N, 3 * count]: the ``count`` nearest cylinders by surface
+    distance, nearest first (ties by lower index), each (axis x - own x, axis y - own y,
+    radius) in metres; slots beyond the M cylinders are zeros.
+
+    centre_distance: [B, N, M] surface distance of each drone's centre (``surface_distance``).
+    """
+    b, n, m = centre_distance.shape
+    block = np.zeros((b, n, count, 3))
+    used = min(count, m)
+    if used:
+        order = np.argsort(centre_distance, axis=-1, kind="stable")[..., :used]
+        world = np.arange(b)[:, None, None]
+        block[..., :used, :2] = centers[world, order] - position_xy[:, :, None, :]
+        block[..., :used, 2] = radius[world, order]
+    return block.reshape(b, n, 3 * count)

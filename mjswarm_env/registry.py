@@ -26,6 +26,8 @@ ControllerFactory = Callable[[SwarmConfig, ObservationLayout], Controller]
 #: name -> "module:attribute" of a factory (imported lazily).
 _BUILTIN: dict[str, str] = {
     "hover": "mjswarm_env.registry:hover_factory",
+    "straight_to_goal": "mjswarm_env.baselines.factories:straight_to_goal_factory",
+    "sbc": "mjswarm_env.baselines.factories:sbc_factory",
 }
 _REGISTERED: dict[str, ControllerFactory] = {}
 POLICY_LOADER = "mjswarm_train.export:PolicyController.load"
@@ -39,7 +41,7 @@ def hover_factory(config: SwarmConfig, layout: ObservationLayout) -> Controller:
 
 def layout_for(config: SwarmConfig) -> ObservationLayout:
     """The observation layout the core builds for ``config`` (without compiling a model)."""
-    return ObservationLayout(config.observation.num_neighbors)
+    return config.observation.layout
 
 
 def register_controller(name: str, factory: ControllerFactory, *,

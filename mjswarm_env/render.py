@@ -38,14 +38,17 @@ def add_drone_geoms(scene: mujoco.MjvScene, data: mujoco.MjData, index: SceneInd
 
 
 class OffscreenRenderer:
-    """RGB frames [H, W, 3] (uint8) of a world from a named camera; close it when done.
+    """RGB frames [H, W, 3] (uint8) of a world from a scene camera (by name) or a free
+    ``mujoco.MjvCamera``; close it when done.
 
     With ``index``, the drones' visual geometry (kept out of the physics model) is drawn.
     """
 
     def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480,
-                 camera: str = DEFAULT_CAMERA, index: SceneIndex | None = None) -> None:
-        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+                 camera: str | mujoco.MjvCamera = DEFAULT_CAMERA,
+                 index: SceneIndex | None = None) -> None:
+        if isinstance(camera, str) and mujoco.mj_name2id(
+                model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
             raise ValueError(f"camera {camera!r} is not in the scene; allowed: 'overview', "
                              f"'top'")
         try:

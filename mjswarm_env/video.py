@@ -111,12 +111,10 @@ def render_frames(trajectory: Trajectory, config: SwarmConfig,
     place_obstacles(data, index, trajectory.obstacle_xy)
     if options.cutaway is not None:
         _cut_cylinders(model, data, index, trajectory, options.cutaway)
-    scene_camera = "overview" if options.camera == "swarm" else options.camera
-    renderer = OffscreenRenderer(model, options.width, options.height, scene_camera)
-    if options.camera == "swarm":
-        # mujoco.Renderer.update_scene takes an MjvCamera where it takes a camera name.
-        renderer.camera = swarm_camera(trajectory, model.vis.global_.fovy,
-                                       options.width / options.height)
+    camera = (swarm_camera(trajectory, model.vis.global_.fovy, options.width / options.height)
+              if options.camera == "swarm" else options.camera)
+    renderer = OffscreenRenderer(model, options.width, options.height, camera,
+                                 index=index)     # index: draw the drones' bodies too
     frames = []
     try:
         for t in frame_rows(trajectory, options):
