@@ -131,6 +131,21 @@ class NoiseConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
+class AeroConfig:
+    """Aerodynamic interaction between drones (``aero.py``): QuadSwarm's downwash model,
+    on in the paper's configuration."""
+    downwash: bool = True
+    downwash_length: float = 0.7    # m, depth of the cylinder below a drone
+    downwash_radius: float = 0.1    # m
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.downwash, (bool, np.bool_)):
+            _fail("aero", "downwash", self.downwash, "True or False")
+        _number("aero", "downwash_length", self.downwash_length, 0.0, 10.0, lo_open=True)
+        _number("aero", "downwash_radius", self.downwash_radius, 0.0, 1.0, lo_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
 class RewardConfig:
     """Reward weights keyed by term name (positive magnitudes; signs are in the terms)."""
     weights: Mapping[str, float] = field(default_factory=lambda: DEFAULT_REWARD_WEIGHTS)
@@ -210,6 +225,7 @@ class SwarmConfig:
     obstacles: ObstacleConfig = field(default_factory=ObstacleConfig)
     observation: ObservationConfig = field(default_factory=ObservationConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
+    aero: AeroConfig = field(default_factory=AeroConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     timing: TimingConfig = field(default_factory=TimingConfig)
     scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
@@ -218,7 +234,8 @@ class SwarmConfig:
     def __post_init__(self) -> None:
         _number("config", "num_drones", self.num_drones, 1, MAX_DRONES, integer=True)
         for name, kind in (("obstacles", ObstacleConfig), ("observation", ObservationConfig),
-                           ("noise", NoiseConfig), ("reward", RewardConfig),
+                           ("noise", NoiseConfig), ("aero", AeroConfig),
+                           ("reward", RewardConfig),
                            ("timing", TimingConfig), ("scenario", ScenarioConfig),
                            ("metrics", MetricConfig)):
             if not isinstance(getattr(self, name), kind):
@@ -229,13 +246,14 @@ class SwarmConfig:
                     obstacle_density: float = 0.2, obstacle_size: float = 0.6,
                     scenario: str = "mix", thrust_noise: float = 1.0,
                     sensor_noise: float = 1.0, episode_steps: int = 1500,
-                    collision_scale: float = 1.0) -> "SwarmConfig":
+                    collision_scale: float = 1.0, downwash: bool = True) -> "SwarmConfig":
         """The flat keyword names of ``mjswarm_env.parallel_env`` mapped onto the tree."""
         return cls(
             num_drones=num_drones,
             obstacles=ObstacleConfig(density=obstacle_density, size=obstacle_size),
             observation=ObservationConfig(num_neighbors=num_neighbors),
             noise=NoiseConfig(thrust=thrust_noise, sensor=sensor_noise),
+            aero=AeroConfig(downwash=downwash),
             reward=RewardConfig(collision_scale=collision_scale),
             timing=TimingConfig(episode_steps=episode_steps),
             scenario=ScenarioConfig(name=scenario),

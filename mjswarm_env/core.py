@@ -16,7 +16,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from . import arena, dynamics, metrics, observations, rewards, scenarios
+from . import aero, arena, dynamics, metrics, observations, rewards, scenarios
 from . import crazyflie as cf
 from .config import SwarmConfig
 from .controller import WorldState
@@ -167,19 +167,22 @@ class SwarmCore:
         NaN/inf or a wrong shape raise ``ValueError``. Returns obs [B, N, D] (float32),
         reward [B, N], done [B] (episode truncated: time limit or instability) and info
         with ``terms`` (weighted reward terms [B, N]; their sum is the reward),
-        ``unstable`` [B], ``time_limit`` [B] and, where ``done``, ``metrics`` [B, N].
+        ``unstable`` [B], ``time_limit`` [B], ``downwash`` [B, N] (pushed by a drone above
+        this step) and, where ``done``, ``metrics`` [B, N].
         """
         command = self._check_actions(actions)
         substeps = self.config.timing.substeps
         normals = self._normals(4 * substeps + 9)
         thrust_sigma = cf.THRUST_NOISE_SIGMA * self.config.noise.thrust
         a = self.arrays
+        disturbance = self._downwash()
         for k in range(substeps):
             a["motor"] = dynamics.motor_lag(a["motor"], command, self._decay)
             a["noise"] = dynamics.ou_step(a["noise"], normals[..., 4 * k:4 * k + 4],
                                           cf.THRUST_NOISE_THETA, thrust_sigma)
             thrust = dynamics.rotor_thrust(a["motor"], a["noise"])
-            self.physics.step(dynamics.world_wrench(thrust, self.physics.rotations()))
+            wrench = dynamics.world_wrench(thrust, self.physics.rotations())
+            self.physics.step(wrench if disturbance is None else wrench + disturbance)
         a["step"] += 1
         unstable = self.physics.unstable()
         obs, geometry = self._observe(normals[..., 4 * substeps:])
@@ -187,10 +190,25 @@ class SwarmCore:
         reward, terms = self._reward(command, geometry)
         time_limit = a["step"] >= self.config.timing.episode_steps
         done = time_limit | unstable
-        info: dict[str, Any] = {"terms": terms, "unstable": unstable, "time_limit": time_limit}
+        info: dict[str, Any] = {"terms": terms, "unstable": unstable, "time_limit": time_limit,
+                                "downwash": self._in_downwash}
         if done.any():
             info["metrics"] = metrics.summary(a, geometry["goal_distance"])
         return obs.copy(), reward, done, info
+
+    def _downwash(self) -> np.ndarray | None:
+        """Downwash wrench [B, N, 6] for this control step (held over its substeps), or
+        None when switched off. Its noise comes from each world's generator."""
+        cfg = self.config.aero
+        if not cfg.downwash or self.num_drones < 2:
+            self._in_downwash = np.zeros((self.num_worlds, self.num_drones), dtype=bool)
+            return None
+        pos, _, _, rot = self.physics.state()
+        uniforms = np.stack([rng.random((self.num_drones, aero.UNIFORMS)) for rng in self._rngs])
+        wrench, affected = aero.downwash_wrench(pos, rot, uniforms, cfg.downwash_length,
+                                                cfg.downwash_radius)
+        self._in_downwash = affected
+        return wrench
 
     def _check_actions(self, actions: Any) -> np.ndarray:
         shape = (self.num_worlds, self.num_drones, 4)

@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 
 from mjswarm_env import SwarmConfig, SwarmCore
-from mjswarm_env.config import (DEFAULT_REWARD_WEIGHTS, MetricConfig, NoiseConfig,
+from mjswarm_env.config import (DEFAULT_REWARD_WEIGHTS, AeroConfig, MetricConfig, NoiseConfig,
                                 ObservationConfig, ObstacleConfig, RewardConfig,
                                 ScenarioConfig, TimingConfig)
 
 NAN, INF = math.nan, math.inf
-CONFIGS = [ObstacleConfig, ObservationConfig, NoiseConfig, RewardConfig, TimingConfig,
-           ScenarioConfig, MetricConfig, SwarmConfig]
+CONFIGS = [ObstacleConfig, ObservationConfig, NoiseConfig, AeroConfig, RewardConfig,
+           TimingConfig, ScenarioConfig, MetricConfig, SwarmConfig]
 
 
 # ---------------------------------------------------------------------------- bad values
@@ -86,6 +86,11 @@ BAD_VALUES = [
     (SwarmConfig, "timing", 0.005),
     (SwarmConfig, "scenario", "mix"),
     (SwarmConfig, "metrics", MetricConfig),       # the class, not an instance
+    (SwarmConfig, "aero", NoiseConfig()),
+    (AeroConfig, "downwash", "yes"),
+    (AeroConfig, "downwash", 1),
+    *real_cases(AeroConfig, "downwash_length", 0.0, -0.7),
+    *real_cases(AeroConfig, "downwash_radius", 0.0, 1.5),
 ]
 
 # Reward weights: (weights, text the message must contain besides "weights").

@@ -16,7 +16,7 @@ import pytest
 from mjswarm_env import SwarmConfig, SwarmCore, rewards
 from mjswarm_env.observations import grid_obstacle_distance, pairwise_distance
 from mjswarm_env import crazyflie as cf
-from mjswarm_env.config import (COLLISION_TERMS, DEFAULT_REWARD_WEIGHTS, SHAPED_TERMS,
+from mjswarm_env.config import (AeroConfig, COLLISION_TERMS, DEFAULT_REWARD_WEIGHTS, SHAPED_TERMS,
                                 MetricConfig, NoiseConfig, ObstacleConfig, RewardConfig,
                                 ScenarioConfig, TimingConfig)
 
@@ -171,6 +171,7 @@ def make_core(num_drones: int, *, density: float = 0.0, num_worlds: int = 1,
         num_drones=num_drones,
         obstacles=ObstacleConfig(density=density),
         noise=NoiseConfig() if noise else NoiseConfig(thrust=0.0, sensor=0.0),
+        aero=AeroConfig(downwash=noise),     # stacked test drones stay put without noise
         reward=reward if reward is not None else RewardConfig(),
         timing=TimingConfig(episode_steps=episode_steps),
         scenario=ScenarioConfig(name="random_goals"),
