@@ -18,7 +18,8 @@ import numpy as np
 from . import crazyflie as cf
 from .layout import NEIGHBOR_OBS, OBSTACLE_OBS, ObservationLayout
 
-SCENARIOS = ("random_goals", "same_goal", "mix")
+SCENARIOS = ("random_goals", "same_goal", "mix", "swap_goals", "pursuit_evasion",
+             "dynamic_same_goal")
 MAX_DRONES = 128
 
 #: Reward terms in the order they are reported, with the paper's weights (FACTS.md). The
@@ -195,6 +196,11 @@ class ScenarioConfig:
     spawn_z: tuple[float, float] = (1.0, 3.0)
     goal_z: tuple[float, float] = (1.5, 3.0)
     spawn_jitter: float = 0.1         # m, uniform xy jitter around a cell centre
+    # test scenarios (scenarios.py)
+    change_interval: tuple[float, float] = (4.0, 6.0)   # s, swap / jump of the goals
+    curve_duration: float = 6.0       # s per Bezier curve of pursuit_evasion
+    max_travel: float = 5.0           # m, bound on one curve's length
+    goal_clearance: float = 0.3       # m, moving goals keep this from cylinder surfaces
 
     def __post_init__(self) -> None:
         if self.name not in SCENARIOS:
@@ -204,6 +210,10 @@ class ScenarioConfig:
         _interval("scenario", "spawn_z", self.spawn_z, 0.2, 9.8)
         _interval("scenario", "goal_z", self.goal_z, 0.2, 9.8)
         _number("scenario", "spawn_jitter", self.spawn_jitter, 0.0, 0.2)
+        _interval("scenario", "change_interval", self.change_interval, 0.01, 1e4)
+        _number("scenario", "curve_duration", self.curve_duration, 0.01, 1e4)
+        _number("scenario", "max_travel", self.max_travel, 0.1, 20.0)
+        _number("scenario", "goal_clearance", self.goal_clearance, 0.0, 1.0)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -64,6 +64,8 @@ class SwarmCore:
             "motor": np.zeros((b, n, 4)), "noise": np.zeros((b, n, 4)),
             "goal": np.zeros((b, n, 3)), "goal_radius": np.zeros(b),
             "obstacle_xy": np.zeros((b, m, 2)),
+            "obstacle_cells": np.zeros((b, m), dtype=np.int64),
+            "scenario_state": np.zeros((b, scenarios.STATE_SIZE)),
             "obstacle_radius": np.full((b, m), self.config.obstacles.radius),
             "step": np.zeros(b, dtype=np.int64), "last_pos": np.zeros((b, n, 3)),
             "drone_contact": np.zeros((b, n, n), dtype=bool),
@@ -141,8 +143,9 @@ class SwarmCore:
         centers = arena.CELL_CENTERS[occupied]
         spawn = arena.sample_points(rng, arena.free_cells(occupied), n, cfg.scenario.spawn_z,
                                     cfg.scenario.spawn_jitter)
-        goals, radius = scenarios.SCENARIOS[name](rng, occupied, cfg.obstacles.radius, n,
-                                                 cfg.scenario)
+        a["obstacle_cells"][b] = occupied
+        a["step"][b] = 0
+        goals, radius = scenarios.SCENARIOS[name].start(self._world_view(b))
         yaw = rng.uniform(-np.pi, np.pi, n)
         quat = np.column_stack([np.cos(yaw / 2), np.zeros((n, 2)), np.sin(yaw / 2)])
         self.physics.reset_world(b, spawn, quat, goals, centers)
@@ -154,7 +157,6 @@ class SwarmCore:
         a["noise"][b] = 0.0
         a["goal"][b], a["goal_radius"][b] = goals, radius
         a["obstacle_xy"][b] = centers
-        a["step"][b] = 0
         a["last_pos"][b] = spawn
         a["drone_contact"][b] = False
         a["obstacle_contact"][b] = False
@@ -184,6 +186,7 @@ class SwarmCore:
             wrench = dynamics.world_wrench(thrust, self.physics.rotations())
             self.physics.step(wrench if disturbance is None else wrench + disturbance)
         a["step"] += 1
+        self._advance_goals()
         unstable = self.physics.unstable()
         obs, geometry = self._observe(normals[..., 4 * substeps:])
         a["obs"] = obs
@@ -195,6 +198,24 @@ class SwarmCore:
         if done.any():
             info["metrics"] = metrics.summary(a, geometry["goal_distance"])
         return obs.copy(), reward, done, info
+
+    def _world_view(self, b: int) -> scenarios.WorldView:
+        a = self.arrays
+        return scenarios.WorldView(
+            rng=self._rngs[b], occupied=a["obstacle_cells"][b],
+            obstacle_radius=self.config.obstacles.radius, num_drones=self.num_drones,
+            config=self.config.scenario, control_dt=self.config.timing.control_dt,
+            step=int(a["step"][b]), state=a["scenario_state"][b])
+
+    def _advance_goals(self) -> None:
+        """Move the goals of worlds whose scenario has moving goals (test scenarios)."""
+        for b, name in enumerate(self._scenario):
+            scenario = scenarios.SCENARIOS[name]
+            if scenario.dynamic:
+                goals = scenario.advance(self._world_view(b), self.arrays["goal"][b])
+                if goals is not None:
+                    self.arrays["goal"][b] = goals
+                    self.physics.set_goals(b, goals)
 
     def _downwash(self) -> np.ndarray | None:
         """Downwash wrench [B, N, 6] for this control step (held over its substeps), or

@@ -98,6 +98,10 @@ class BatchedPhysics:
         self._clear_warnings(b)
         self._time[b] = data.time
 
+    def set_goals(self, b: int, goals: np.ndarray) -> None:
+        """Move world b's goal markers to ``goals`` [N, 3] (rendering only)."""
+        self.datas[b].mocap_pos[self.index.goal_mocap] = goals
+
     def get_state(self, b: int) -> np.ndarray:
         """World b's full MuJoCo integration state (``mj_getState``, mjSTATE_INTEGRATION)."""
         model, data = self.models[b], self.datas[b]

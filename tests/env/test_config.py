@@ -65,7 +65,7 @@ BAD_VALUES = [
     *real_cases(TimingConfig, "physics_dt", 0.0, -0.005, 0.5),
     *int_cases(TimingConfig, "substeps", 0, -2),
     *int_cases(TimingConfig, "episode_steps", 0, -1500),
-    (ScenarioConfig, "name", "swap_goals"),      # a test scenario, not a training one
+    (ScenarioConfig, "name", "swap"),
     (ScenarioConfig, "name", "Mix"),
     (ScenarioConfig, "name", ""),
     (ScenarioConfig, "name", 0),
@@ -75,6 +75,11 @@ BAD_VALUES = [
     *interval_cases(ScenarioConfig, "spawn_z"),
     *interval_cases(ScenarioConfig, "goal_z"),
     *real_cases(ScenarioConfig, "spawn_jitter", -0.1, 0.5),     # > 0.2 leaves the cell
+    (ScenarioConfig, "change_interval", (6.0, 4.0)),
+    (ScenarioConfig, "change_interval", 5.0),
+    *real_cases(ScenarioConfig, "curve_duration", 0.0, -6.0),
+    *real_cases(ScenarioConfig, "max_travel", 0.0, 50.0),
+    *real_cases(ScenarioConfig, "goal_clearance", -0.1, 2.0),
     *real_cases(MetricConfig, "collision_grace", -1.5),
     *int_cases(MetricConfig, "goal_window", 0, -5),
     *real_cases(MetricConfig, "final_window", 0.0, -1.0),
