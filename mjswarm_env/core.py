@@ -95,6 +95,8 @@ class SwarmCore:
             raise ValueError(f"collision_scale = {value!r} is invalid; allowed: a number "
                              f"in [0, 1000]")
         self._collision_scale = float(value)
+        rc = self.config.reward
+        self._factors = rewards.term_factors(rc.weights, rc.shaping_scale, self._collision_scale)
 
     def world_state(self) -> WorldState:
         """The true state of every world now (copies), for classical controllers."""
@@ -305,9 +307,7 @@ class SwarmCore:
             -new_drone,
             -new_obstacle,
         ])
-        rc = self.config.reward
-        factors = rewards.term_factors(rc.weights, rc.shaping_scale, self._collision_scale)
-        weighted = raw * factors[:, None, None]
+        weighted = raw * self._factors[:, None, None]
         moved = pos - a["last_pos"]
         metrics.update(a, step=a["step"], distance=g["goal_distance"],
                        moved=np.sqrt(np.einsum("...i,...i", moved, moved)),

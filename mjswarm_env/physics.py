@@ -24,6 +24,11 @@ _INSTABILITY = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC,
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
+def _stack(views: list[np.ndarray]) -> np.ndarray:
+    """Copies of B same-shaped views stacked [B, ...] (one copy, no stack, when B = 1)."""
+    return views[0][None].copy() if len(views) == 1 else np.stack(views)
+
+
 class BatchedPhysics:
     def __init__(self, model: mujoco.MjModel, index: SceneIndex, num_worlds: int) -> None:
         self.index = index
@@ -46,7 +51,7 @@ class BatchedPhysics:
     # ------------------------------------------------------------------ stepping
     def rotations(self) -> np.ndarray:
         """Body->world rotation matrices [B, N, 3, 3] of the current state."""
-        return np.stack(self._xmat)
+        return _stack(self._xmat)
 
     def step(self, wrench: np.ndarray) -> None:
         """One physics step of every world under world-frame wrenches [B, N, 6] (N, N m)
@@ -60,7 +65,7 @@ class BatchedPhysics:
     def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Copies of position [B, N, 3] (m, world), velocity [B, N, 3] (m/s, world),
         angular velocity [B, N, 3] (rad/s, body) and rotation [B, N, 3, 3] (body->world)."""
-        qpos, qvel = np.stack(self._qpos), np.stack(self._qvel)
+        qpos, qvel = _stack(self._qpos), _stack(self._qvel)
         return qpos[..., :3], qvel[..., :3], qvel[..., 3:], self.rotations()
 
     def unstable(self) -> np.ndarray:
@@ -75,7 +80,7 @@ class BatchedPhysics:
         for b in np.flatnonzero(flagged):
             self._clear_warnings(b)
             self._time[b] = time[b]
-        return flagged | ~np.isfinite(np.stack(self._qpos)).all(axis=(1, 2))
+        return flagged | ~np.isfinite(_stack(self._qpos)).all(axis=(1, 2))
 
     def _clear_warnings(self, b: int) -> None:
         # MuJoCo's automatic reset sets the count to 1 again, so counts are cleared after

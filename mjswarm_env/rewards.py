@@ -20,14 +20,19 @@ FLOOR_HEIGHT = cf.COLLISION_RADIUS                    # m, centre height counted
 TERMS = tuple(DEFAULT_REWARD_WEIGHTS)
 
 
+def _norm(x: np.ndarray) -> np.ndarray:
+    """Euclidean norm over the last axis (np.linalg.norm costs more per call)."""
+    return np.sqrt(np.einsum("...i,...i", x, x))
+
+
 def distance(rel_goal: np.ndarray) -> np.ndarray:
     """-||p - g|| (m); rel_goal [..., 3]."""
-    return -np.linalg.norm(rel_goal, axis=-1)
+    return -_norm(rel_goal)
 
 
 def effort(action: np.ndarray) -> np.ndarray:
     """-||a||; action [..., 4] normalised rotor commands in [0, 1]."""
-    return -np.linalg.norm(action, axis=-1)
+    return -_norm(action)
 
 
 def floor(on_floor: np.ndarray) -> np.ndarray:
@@ -42,7 +47,7 @@ def orientation(rotation: np.ndarray) -> np.ndarray:
 
 def spin(angular_velocity: np.ndarray) -> np.ndarray:
     """-||omega|| (rad/s)."""
-    return -np.linalg.norm(angular_velocity, axis=-1)
+    return -_norm(angular_velocity)
 
 
 def proximity(neighbor_distance: np.ndarray, valid: np.ndarray, reach: float) -> np.ndarray:
