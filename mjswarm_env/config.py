@@ -146,6 +146,10 @@ class AeroConfig:
         _number("aero", "downwash_radius", self.downwash_radius, 0.0, 1.0, lo_open=True)
 
 
+def _rebuild(cls: type, kwargs: dict[str, Any]) -> Any:
+    return cls(**kwargs)
+
+
 @dataclass(frozen=True, kw_only=True)
 class RewardConfig:
     """Reward weights keyed by term name (positive magnitudes; signs are in the terms)."""
@@ -169,6 +173,12 @@ class RewardConfig:
         _number("reward", "shaping_scale", self.shaping_scale, 0.0, 1e3)
         _number("reward", "collision_scale", self.collision_scale, 0.0, 1e3)
         _number("reward", "proximity_range", self.proximity_range, 0.0, 10.0, lo_open=True)
+
+    def __reduce__(self):
+        # The read-only weights mapping does not pickle; rebuild from a plain dict.
+        kwargs = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        kwargs["weights"] = dict(self.weights)
+        return _rebuild, (type(self), kwargs)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -172,7 +172,9 @@ class SwarmCore:
         reward [B, N], done [B] (episode truncated: time limit or instability) and info
         with ``terms`` (weighted reward terms [B, N]; their sum is the reward),
         ``unstable`` [B], ``time_limit`` [B], ``downwash`` [B, N] (pushed by a drone above
-        this step) and, where ``done``, ``metrics`` [B, N].
+        this step), ``new_drone_collisions`` / ``new_obstacle_collisions`` [B, N] (pairs
+        that started touching this step, whatever the collision scale) and, where ``done``,
+        ``metrics`` [B, N].
         """
         command = self._check_actions(actions)
         substeps = self.config.timing.substeps
@@ -196,7 +198,7 @@ class SwarmCore:
         time_limit = a["step"] >= self.config.timing.episode_steps
         done = time_limit | unstable
         info: dict[str, Any] = {"terms": terms, "unstable": unstable, "time_limit": time_limit,
-                                "downwash": self._in_downwash}
+                                "downwash": self._in_downwash, **self._new_collisions}
         if done.any():
             info["metrics"] = metrics.summary(a, geometry["goal_distance"])
         return obs.copy(), reward, done, info
@@ -296,6 +298,8 @@ class SwarmCore:
         new_drone = rewards.new_contacts(drone_contact, a["drone_contact"])
         new_obstacle = rewards.new_contacts(obstacle_contact, a["obstacle_contact"])
         a["drone_contact"], a["obstacle_contact"] = drone_contact, obstacle_contact
+        self._new_collisions = {"new_drone_collisions": new_drone,
+                                "new_obstacle_collisions": new_obstacle}
         raw = np.stack([
             -g["goal_distance"],
             rewards.effort(command),
@@ -325,6 +329,18 @@ class SwarmCore:
             arrays={k: v[world].copy() for k, v in self.arrays.items()},
             rng_state=copy.deepcopy(self._rngs[world].bit_generator.state),
             scenario=self._scenario[world])
+
+    def __getstate__(self) -> dict[str, Any]:
+        # MjData and the NumPy views into it do not survive pickling; snapshots do.
+        return {"config": self.config, "num_worlds": self.num_worlds,
+                "collision_scale": self._collision_scale,
+                "worlds": [self.snapshot(b) for b in range(self.num_worlds)]}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(state["config"], state["num_worlds"])
+        self.collision_scale = state["collision_scale"]
+        for b, snap in enumerate(state["worlds"]):
+            self.restore(snap, b)
 
     def restore(self, snap: WorldSnapshot, world: int = 0) -> np.ndarray:
         """Make ``snap`` the current state of ``world``; returns the observation [N, D] it

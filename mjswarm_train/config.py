@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from mjswarm_env import SwarmConfig
-from mjswarm_env.config import DEFAULT_REWARD_WEIGHTS, RewardConfig
+from mjswarm_env.config import DEFAULT_REWARD_WEIGHTS, ObservationConfig, RewardConfig
 
 ACTIVATIONS = ("tanh", "relu", "elu", "gelu", "silu")
 POLICY_KINDS = ("attention", "mlp")
@@ -60,6 +60,9 @@ class EnvSection:
 
     ``reward_weights`` overrides the paper's weights by term name (the rest keep their
     default); ``shaping_scale`` multiplies the shaped terms (the paper: 0.005).
+    ``observation``: further ``mjswarm_env.config.ObservationConfig`` fields (e.g. the
+    ablations ``neighbor_obs``, ``neighbor_range``, ``obstacle_obs``, ``num_obstacles``),
+    validated by the env.
     """
     num_drones: int = 8
     num_neighbors: int = 2
@@ -71,8 +74,13 @@ class EnvSection:
     episode_steps: int = 1500
     reward_weights: Mapping[str, float] = field(default_factory=dict)
     shaping_scale: float = 0.005
+    observation: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.observation, Mapping):
+            _fail("env", "observation", self.observation,
+                  "a mapping of mjswarm_env ObservationConfig fields")
+        object.__setattr__(self, "observation", dict(self.observation))
         if not isinstance(self.reward_weights, Mapping):
             _fail("env", "reward_weights", self.reward_weights,
                   f"a mapping from term name ({list(DEFAULT_REWARD_WEIGHTS)}) to weight")
@@ -91,8 +99,15 @@ class EnvSection:
             scenario=self.scenario, thrust_noise=self.thrust_noise,
             sensor_noise=self.sensor_noise, episode_steps=self.episode_steps,
             collision_scale=1.0)
-        return base.replace(reward=RewardConfig(weights=dict(self.reward_weights),
-                                                shaping_scale=self.shaping_scale))
+        changes: dict[str, Any] = {"reward": RewardConfig(
+            weights=dict(self.reward_weights), shaping_scale=self.shaping_scale)}
+        if self.observation:
+            known = {f.name for f in dataclasses.fields(ObservationConfig)}
+            bad = sorted(set(self.observation) - known)
+            if bad:
+                raise ValueError(f"observation keys {bad} are unknown; allowed: {sorted(known)}")
+            changes["observation"] = dataclasses.replace(base.observation, **self.observation)
+        return base.replace(**changes)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -168,8 +183,10 @@ class PolicySection:
 
 @dataclass(frozen=True, kw_only=True)
 class PPOSection:
-    """Stable-Baselines3 PPO settings (SB3's names and meanings)."""
+    """Stable-Baselines3 PPO settings (SB3's names and meanings); ``lr_schedule="linear"``
+    decays the learning rate linearly to 0 at ``run.total_timesteps``."""
     learning_rate: float = 3e-4
+    lr_schedule: str = "constant"
     n_steps: int = 128            # control steps per slot per rollout
     batch_size: int = 1024        # minibatch size (samples)
     n_epochs: int = 4
@@ -183,6 +200,7 @@ class PPOSection:
 
     def __post_init__(self) -> None:
         _number("ppo", "learning_rate", self.learning_rate, 0.0, 1.0, lo_open=True)
+        _choice("ppo", "lr_schedule", self.lr_schedule, ("constant", "linear"))
         _number("ppo", "n_steps", self.n_steps, 1, 10**6, integer=True)
         _number("ppo", "batch_size", self.batch_size, 2, 10**8, integer=True)
         _number("ppo", "n_epochs", self.n_epochs, 1, 1000, integer=True)
@@ -254,6 +272,7 @@ class RunSection:
     rollout_threads: int = 1      # torch threads while collecting (small batches: 1 is best)
     eval_every: int = 500_000     # 0 = only at the end
     eval_episodes: int = 20       # episodes per evaluation (each of num_drones drones)
+    eval_episode_steps: int = 0   # control steps of an evaluation episode; 0 = env's
     checkpoint_every: int = 500_000
     keep_checkpoints: int = 3
     progress_bar: bool = True
@@ -267,6 +286,7 @@ class RunSection:
         _number("run", "rollout_threads", self.rollout_threads, 1, 256, integer=True)
         _number("run", "eval_every", self.eval_every, 0, 10**13, integer=True)
         _number("run", "eval_episodes", self.eval_episodes, 1, 10**6, integer=True)
+        _number("run", "eval_episode_steps", self.eval_episode_steps, 0, 10**7, integer=True)
         _number("run", "checkpoint_every", self.checkpoint_every, 0, 10**13, integer=True)
         _number("run", "keep_checkpoints", self.keep_checkpoints, 1, 10**4, integer=True)
         if not isinstance(self.progress_bar, bool):
@@ -307,6 +327,13 @@ class TrainConfig:
             _fail("replay", "mode", self.replay.mode,
                   "'off' with vec_env.backend = 'supersuit' (replay needs the direct "
                   "VecEnv's snapshot access)")
+
+    def eval_swarm_config(self) -> SwarmConfig:
+        """The env of evaluations: the training env, with ``run.eval_episode_steps``."""
+        env = self.env
+        if self.run.eval_episode_steps:
+            env = dataclasses.replace(env, episode_steps=self.run.eval_episode_steps)
+        return env.swarm_config()
 
     @property
     def rollout_size(self) -> int:

@@ -5,10 +5,14 @@ Shapes: ``obs`` is ``[batch, D]`` float32 in the env's ``ObservationLayout``; ev
 extractor returns ``[batch, features_dim]``.
 
 ``AttentionEncoder`` (paper section III-C, Fig. 3): own state (19) -> 2-layer MLP -> e_own;
-neighbours (6K, the K nearest concatenated) -> 2-layer MLP -> token 1; obstacles (9-point
-SDF) -> 2-layer MLP -> token 2; multi-head self-attention over the tokens with a residual
-connection and LayerNorm; output ``concat(e_own, token 1', token 2')``, so
-``features_dim = hidden * (1 + tokens)``. With K = 0 the neighbour token is absent.
+neighbours (the layout's ``neighbors`` block, 6K, followed by its ``neighbor_mask`` block
+when ``neighbor_obs="in_range"``) -> 2-layer MLP -> token 1; obstacles (the ``obstacles``
+block: the 9-point SDF, or 3L values with ``obstacle_obs="nearest"``) -> 2-layer MLP ->
+token 2; multi-head self-attention over the tokens with a residual connection and
+LayerNorm; output ``concat(e_own, token 1', token 2')``, so
+``features_dim = hidden * (1 + tokens)``. With K = 0 the neighbour token is absent. The
+mask is an input feature, not a hard mask, so the encoder works unchanged behind SB3's
+observation normalisation.
 
 ``MLPEncoder``: the "no attention" ablation, a 2-layer MLP over the whole observation.
 """
@@ -23,8 +27,9 @@ from mjswarm_env import ObservationLayout
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
                                            "gelu": nn.GELU, "silu": nn.SiLU}
-#: Observation variants each encoder reads; others raise ``UnsupportedLayoutError``.
-ATTENTION_SUPPORTS = {"neighbor_obs": ("k_nearest",), "obstacle_obs": ("sdf",)}
+#: Observation variants the attention encoder reads; others raise ``UnsupportedLayoutError``.
+ATTENTION_SUPPORTS = {"neighbor_obs": ("k_nearest", "in_range"),
+                      "obstacle_obs": ("sdf", "nearest")}
 
 
 class UnsupportedLayoutError(ValueError):
@@ -64,10 +69,13 @@ class AttentionEncoder(nn.Module):
         super().__init__()
         lay = ObservationLayout.from_dict(layout)
         check_layout(lay, "attention")
-        self.own_slice, self.neighbor_slice = lay.own, lay.neighbors
+        mask = getattr(lay, "neighbor_mask", None)     # absent in older layouts
+        neighbor_stop = mask.stop if mask is not None else lay.neighbors.stop
+        self.own_slice = lay.own
+        self.neighbor_slice = slice(lay.neighbors.start, neighbor_stop)
         self.obstacle_slice = lay.obstacles
         own_n = lay.own.stop - lay.own.start
-        neigh_n = lay.neighbors.stop - lay.neighbors.start
+        neigh_n = self.neighbor_slice.stop - self.neighbor_slice.start
         obst_n = lay.obstacles.stop - lay.obstacles.start
         self.own_encoder = mlp([own_n, hidden, hidden], activation)
         self.neighbor_encoder = mlp([neigh_n, hidden, hidden], activation) if neigh_n else None

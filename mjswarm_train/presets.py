@@ -7,6 +7,7 @@ each ``section.key=value`` override in order (values parsed as YAML: ``1e6``, ``
 from __future__ import annotations
 
 import copy
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -18,6 +19,24 @@ from .config import SECTIONS, TrainConfig
 PRESETS = ("quick", "cpu", "paper", "deploy")
 
 
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads ``1e6`` / ``3e8`` as numbers (YAML 1.1 needs ``1.0e+6``)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                 |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                 |\.[0-9_]+(?:[eE][-+][0-9]+)?
+                 |[-+]?\.(?:inf|Inf|INF)
+                 |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def _yaml(text: str):
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+
+
 def preset_text(name: str) -> str:
     """The YAML text of a shipped preset."""
     if name not in PRESETS:
@@ -27,7 +46,7 @@ def preset_text(name: str) -> str:
 
 def _load_yaml(text: str, source: str) -> dict[str, Any]:
     try:
-        data = yaml.safe_load(text)
+        data = _yaml(text)
     except yaml.YAMLError as err:
         raise ValueError(f"{source}: not valid YAML: {err}") from None
     if data is None:
@@ -58,7 +77,7 @@ def apply_overrides(data: Mapping[str, Any], overrides: Iterable[str]) -> dict[s
             raise ValueError(f"override {item!r} is not of the form section.key=value")
         key, raw = item.split("=", 1)
         try:
-            value = yaml.safe_load(raw) if raw.strip() else None
+            value = _yaml(raw) if raw.strip() else None
         except yaml.YAMLError as err:
             raise ValueError(f"override {item!r}: value is not valid YAML: {err}") from None
         parts = key.strip().split(".")

@@ -19,7 +19,7 @@ copy's ``collision_scale``; collision replay needs the direct path.
 from __future__ import annotations
 
 import time
-from typing import Any
+import warnings
 
 import numpy as np
 import supersuit as ss
@@ -47,6 +47,11 @@ class SuperSuitAdapter(VecEnvWrapper):
         self._lengths = np.zeros(self.num_envs, dtype=np.int64)
         self._seed: int | None = None
         self._start = time.time()
+
+    def get_attr(self, attr_name: str, indices=None):
+        if attr_name == "render_mode":      # SuperSuit's wrapper does not answer it
+            return [None] * (self.num_envs if indices is None else len(list(indices)))
+        return super().get_attr(attr_name, indices)
 
     @property
     def _cores(self):
@@ -102,9 +107,21 @@ class SuperSuitAdapter(VecEnvWrapper):
         return obs, rewards, dones, infos
 
 
+class _FreshCopyEnv(SwarmParallelEnv):
+    """Pickles as its config, so SuperSuit's copies (``concat_vec_envs_v1`` cloudpickles the
+    env once per copy) are freshly built envs: a pickled ``SwarmCore`` loses the link
+    between its cached array views and MuJoCo's memory (its rotations read zero)."""
+
+    def __reduce__(self):
+        return (_FreshCopyEnv, (self.config,))
+
+
 def make_supersuit_vec_env(config: SwarmConfig, num_worlds: int) -> SuperSuitAdapter:
     """``num_worlds`` PettingZoo envs of ``config`` as one SB3 VecEnv of worlds x drones."""
-    par = SwarmParallelEnv(config=config)
+    par = _FreshCopyEnv(config=config)
     vec = ss.pettingzoo_env_to_vec_env_v1(par)
-    vec = ss.concat_vec_envs_v1(vec, num_worlds, num_cpus=0, base_class="stable_baselines3")
-    return SuperSuitAdapter(vec, num_worlds, config.num_drones, par.layout)
+    with warnings.catch_warnings():   # SuperSuit's wrapper has no render_mode attribute
+        warnings.filterwarnings("ignore", message=".*render_mode.*")
+        vec = ss.concat_vec_envs_v1(vec, num_worlds, num_cpus=0,
+                                    base_class="stable_baselines3")
+        return SuperSuitAdapter(vec, num_worlds, config.num_drones, par.layout)

@@ -66,9 +66,20 @@ def make_env(config: TrainConfig):
     return base, venv, replay
 
 
+class LinearSchedule:
+    """SB3 learning-rate schedule ``lr * progress_remaining`` (picklable)."""
+
+    def __init__(self, lr: float) -> None:
+        self.lr = lr
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.lr * progress_remaining
+
+
 def make_model(config: TrainConfig, venv, layout) -> PPO:
     p = config.ppo
-    return PPO("MlpPolicy", venv, learning_rate=p.learning_rate, n_steps=p.n_steps,
+    lr = LinearSchedule(p.learning_rate) if p.lr_schedule == "linear" else p.learning_rate
+    return PPO("MlpPolicy", venv, learning_rate=lr, n_steps=p.n_steps,
                batch_size=p.batch_size, n_epochs=p.n_epochs, gamma=p.gamma,
                gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef,
                vf_coef=p.vf_coef, max_grad_norm=p.max_grad_norm, target_kl=p.target_kl,
@@ -85,14 +96,14 @@ class ConsoleSummary(KVWriter):
             ("swarm/episode/success", "success", "{:.2f}"),
             ("swarm/episode/collided", "collision", "{:.2f}"),
             ("swarm/episode/final_distance", "dist", "{:.2f}"),
-            ("eval/success", "eval_success", "{:.2f}"))
+            ("eval/success_rate", "eval_success", "{:.2f}"))
 
     def __init__(self, every_s: float = 30.0) -> None:
         self.every_s, self._last = every_s, -1e9
 
     def write(self, key_values, key_excluded, step=0) -> None:
         now = time.time()
-        if now - self._last < self.every_s and "eval/success" not in key_values:
+        if now - self._last < self.every_s and "eval/success_rate" not in key_values:
             return
         self._last = now
         parts = [f"{label}={fmt.format(key_values[k])}" for k, label, fmt in self.KEYS
@@ -108,7 +119,7 @@ class Trainer:
     ``Trainer.resume(run_dir).train()``."""
 
     def __init__(self, config: TrainConfig, run_dir: str | Path, *, console: bool = True,
-                 _checkpoint: Path | None = None) -> None:
+                 progress: bool = True, _checkpoint: Path | None = None) -> None:
         self.config, self.run_dir = config, Path(run_dir)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(config.run.threads)
@@ -117,6 +128,7 @@ class Trainer:
         self.normalizer = self.venv if isinstance(self.venv, VecNormalize) else None
         self.last_eval = self.last_checkpoint = 0
         self.console = console
+        self.progress = progress and console and config.run.progress_bar
         if _checkpoint is None:
             atomic_write_bytes(self.run_dir / "config.yaml", dump(config).encode())
             self.model = make_model(config, self.venv, self.layout)
@@ -176,7 +188,7 @@ class Trainer:
         """The live model on fresh worlds, collision penalties at full scale."""
         torch.set_num_threads(self.config.run.rollout_threads)
         result = evaluate(LiveController(self.model, self.normalizer),
-                          self.config.env.swarm_config(),
+                          self.config.eval_swarm_config(),
                           episodes or self.config.run.eval_episodes,
                           seed=self.config.run.seed + EVAL_SEED_OFFSET)
         torch.set_num_threads(self.config.run.threads)
@@ -216,7 +228,7 @@ class Trainer:
                                                     self.model.num_timesteps)
         fresh = self.model.num_timesteps == 0
         self.model.learn(remaining, callback=self.callbacks(), reset_num_timesteps=fresh,
-                         progress_bar=self.config.run.progress_bar and self.console)
+                         progress_bar=self.progress)
 
     def train(self, final_episodes: int | None = None) -> dict[str, Any]:
         """Learn, checkpoint, export to ``RUN/policy``, evaluate the export; returns the
@@ -228,7 +240,7 @@ class Trainer:
         self.save_checkpoint()
         policy_dir = self.export()
         torch.set_num_threads(self.config.run.rollout_threads)
-        result = evaluate(PolicyController.load(policy_dir), self.config.env.swarm_config(),
+        result = evaluate(PolicyController.load(policy_dir), self.config.eval_swarm_config(),
                           final_episodes or self.config.run.eval_episodes,
                           seed=self.config.run.seed + EVAL_SEED_OFFSET)
         summary = {"name": self.config.name, "timesteps": self.model.num_timesteps,

@@ -213,3 +213,24 @@ def test_render_time_drone_visuals_follow_the_drones():
     body = core.index.drone_bodies.start + 1
     expected = data.xpos[body] + data.xmat[body].reshape(3, 3) @ visual.pos[0]
     np.testing.assert_allclose(g.pos, expected, atol=1e-6)
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy"])
+def test_core_survives_pickling_and_deepcopy(how):
+    import copy
+    import pickle
+    core = SwarmCore(SwarmConfig(num_drones=3), 2)
+    core.reset(seed=4)
+    core.collision_scale = 0.3
+    for t in range(15):
+        core.step(random_actions(t, (2, 3, 4)))
+    clone = pickle.loads(pickle.dumps(core)) if how == "pickle" else copy.deepcopy(core)
+    assert clone.collision_scale == 0.3
+    for t in range(15, 40):
+        act = random_actions(t, (2, 3, 4))
+        obs, rew, _, info = core.step(act)
+        obs2, rew2, _, info2 = clone.step(act)
+        np.testing.assert_array_equal(obs, obs2)
+        np.testing.assert_array_equal(rew, rew2)
+        np.testing.assert_array_equal(info["new_drone_collisions"],
+                                      info2["new_drone_collisions"])
