@@ -7,8 +7,6 @@ properties. ``SwarmConfig.from_kwargs`` maps the PettingZoo keyword names onto t
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Mapping
@@ -17,6 +15,9 @@ import numpy as np
 
 from . import crazyflie as cf
 from .layout import NEIGHBOR_OBS, OBSTACLE_OBS, ObservationLayout
+from .validation import fail as _fail
+from .validation import interval as _interval
+from .validation import number as _number
 
 SCENARIOS = ("random_goals", "same_goal", "mix", "swap_goals", "pursuit_evasion",
              "dynamic_same_goal")
@@ -36,29 +37,6 @@ DEFAULT_REWARD_WEIGHTS = MappingProxyType({
 })
 SHAPED_TERMS = ("distance", "effort", "floor", "orientation", "spin")
 COLLISION_TERMS = ("proximity", "drone_collision", "obstacle_collision")
-
-
-def _fail(owner: str, name: str, value: Any, allowed: str) -> None:
-    raise ValueError(f"{owner}.{name} = {value!r} is invalid; allowed: {allowed}")
-
-
-def _number(owner: str, name: str, value: Any, lo: float, hi: float, *,
-            lo_open: bool = False, integer: bool = False) -> None:
-    """Check ``lo <= value <= hi`` (``lo < value`` when ``lo_open``) and the type."""
-    kind = "an integer" if integer else "a number"
-    ok_type = isinstance(value, numbers.Integral if integer else numbers.Real)
-    if isinstance(value, (bool, np.bool_)) or not ok_type \
-            or (not integer and not math.isfinite(value)):
-        _fail(owner, name, value, f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]")
-    if value < lo or value > hi or (lo_open and value == lo):
-        _fail(owner, name, value, f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]")
-
-
-def _interval(owner: str, name: str, value: Any, lo: float, hi: float) -> None:
-    if (not isinstance(value, tuple) or len(value) != 2
-            or not all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in value)
-            or not lo <= value[0] <= value[1] <= hi):
-        _fail(owner, name, value, f"a tuple (low, high) with {lo} <= low <= high <= {hi}")
 
 
 @dataclass(frozen=True, kw_only=True)

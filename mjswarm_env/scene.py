@@ -22,7 +22,6 @@ import mujoco
 import numpy as np
 
 from . import arena
-from . import crazyflie as cf
 from .config import SwarmConfig
 
 _GEOM = mujoco.mjtGeom

@@ -13,38 +13,19 @@ replay parameters, which are in seconds of simulated time.
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from mjswarm_env import SwarmConfig
 from mjswarm_env.config import DEFAULT_REWARD_WEIGHTS, ObservationConfig, RewardConfig
+from mjswarm_env.validation import choice as _choice
+from mjswarm_env.validation import fail as _fail
+from mjswarm_env.validation import number as _number
 
 ACTIVATIONS = ("tanh", "relu", "elu", "gelu", "silu")
 POLICY_KINDS = ("attention", "mlp")
 BACKENDS = ("direct", "supersuit")
 REPLAY_MODES = ("auto", "always", "off")
-
-
-def _fail(owner: str, name: str, value: Any, allowed: str) -> None:
-    raise ValueError(f"{owner}.{name} = {value!r} is invalid; allowed: {allowed}")
-
-
-def _number(owner: str, name: str, value: Any, lo: float, hi: float, *,
-            lo_open: bool = False, integer: bool = False) -> None:
-    kind = "an integer" if integer else "a number"
-    allowed = f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]"
-    ok_type = isinstance(value, numbers.Integral if integer else numbers.Real)
-    if isinstance(value, bool) or not ok_type or (not integer and not math.isfinite(value)):
-        _fail(owner, name, value, allowed)
-    if value < lo or value > hi or (lo_open and value == lo):
-        _fail(owner, name, value, allowed)
-
-
-def _choice(owner: str, name: str, value: Any, allowed: tuple) -> None:
-    if value not in allowed:
-        _fail(owner, name, value, f"one of {list(allowed)}")
 
 
 def _as_int(value: Any) -> Any:
