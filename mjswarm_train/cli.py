@@ -44,7 +44,7 @@ overrides:
 
 presets: quick (1 drone, no obstacles: learns to reach a goal in minutes), cpu (8 drones,
   20 % obstacles, a small attention model for a 2-core machine), paper (the paper's
-  sizes and PPO settings), deploy (the on-board model: hidden 16, one head).
+  sizes and PPO settings), deploy (the on-board model: hidden 10, one head).
   --show-preset NAME prints one.
 
 run directory: config.yaml, progress.csv, tb/ (tensorboard --logdir RUN/tb), eval.jsonl,

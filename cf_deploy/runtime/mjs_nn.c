@@ -24,6 +24,18 @@ void mjs_dense(const mjs_dense_t *layer, const float *x, float *y)
   }
 }
 
+/* tanh through expm1f: t / (t + 2) with t = e^(2x) - 1, accurate near 0 (no cancellation)
+ * and about half the instructions of newlib's tanhf on the Cortex-M4; saturates past
+ * |x| = 9, where tanh is 1 to float precision. */
+static float mjs_tanh(float x)
+{
+  float t;
+  if (x > 9.0f) return 1.0f;
+  if (x < -9.0f) return -1.0f;
+  t = expm1f(2.0f * x);
+  return t / (t + 2.0f);
+}
+
 int mjs_activate(int activation, float *x, int n)
 {
   int i;
@@ -31,7 +43,7 @@ int mjs_activate(int activation, float *x, int n)
   case MJS_ACT_NONE:
     return 0;
   case MJS_ACT_TANH:
-    for (i = 0; i < n; ++i) x[i] = tanhf(x[i]);
+    for (i = 0; i < n; ++i) x[i] = mjs_tanh(x[i]);
     return 0;
   case MJS_ACT_RELU:
     for (i = 0; i < n; ++i) x[i] = x[i] > 0.0f ? x[i] : 0.0f;

@@ -1,5 +1,5 @@
-# deploy: the on-board model (paper: hidden 10, QuadSwarm's export 16; one attention
-# head), small enough for the Crazyflie's Cortex-M4; otherwise the cpu preset.
+# deploy: the on-board model, the paper's size (hidden 10, one attention head; QuadSwarm's
+# export used 16): 1574 parameters, fits the Crazyflie's Cortex-M4; otherwise the cpu preset.
 name: deploy
 env:
   num_drones: 8
@@ -14,10 +14,10 @@ vec_env:
   normalize_obs: true
 policy:
   kind: attention
-  hidden: 16
+  hidden: 10
   heads: 1
   activation: tanh
-  head_layers: [16]
+  head_layers: [10]
   separate_critic: true
   log_std_init: -1.3
 ppo:

@@ -117,5 +117,10 @@ def test_missing_files_are_named(tmp_path):
 
 def test_cli_writes_app(deploy_export, tmp_path, capsys):
     assert main([str(deploy_export), "-o", str(tmp_path / "app"), "--name", "x1"]) == 0
-    assert "3480 parameters" in capsys.readouterr().out
+    spec = json.loads((deploy_export / "policy.json").read_text())
+    from safetensors.numpy import load_file
+    tensors = load_file(deploy_export / "policy.safetensors")
+    count = sum(v.size for k, v in tensors.items() if not k.startswith("obs_"))
+    assert f"{count} parameters" in capsys.readouterr().out
+    assert spec["policy"]["hidden"] > 0
     assert (tmp_path / "app" / "src" / "mjs_policy_data.h").is_file()

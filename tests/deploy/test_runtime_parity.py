@@ -63,7 +63,7 @@ def test_other_architectures_match_torch(tmp_path):
         ({"activation": "elu", "heads": 2, "hidden": 8}, {"num_neighbors": 0,
                                                            "num_drones": 2}),
         ({"activation": "gelu", "head_layers": []}, {"num_neighbors": 3}),
-        ({"activation": "silu", "heads": 4}, {}),
+        ({"activation": "silu", "heads": 4, "hidden": 16}, {}),
     ]
     rng = np.random.default_rng(5)
     for i, (policy, env) in enumerate(cases):
