@@ -5,7 +5,9 @@ For each swarm size N it times, interleaved over several repeats:
              control step, a wrench written to ``xfrc_applied`` before each, nothing else;
   core/B     the batched core with B worlds (random actions, episode resets included);
   parallel   the PettingZoo ParallelEnv (dicts in and out);
-  supersuit  PettingZoo -> SuperSuit -> SB3 VecEnv (only if supersuit is installed).
+  supersuit  PettingZoo -> SuperSuit -> SB3 VecEnv (only if supersuit is installed);
+  trainer/B  the trainer's own SB3 VecEnv over the batched core with B worlds (only if
+             mjswarm_train's dependencies are installed).
 Every figure is single-process, single-thread: drone-steps/s per core. Ratios are to
 ``raw`` of the same N in the same run. Results go to ``benchmarks/results/`` as JSON.
 """
@@ -94,6 +96,24 @@ def time_supersuit(cfg: SwarmConfig, steps: int) -> float | None:
     return steps * cfg.num_drones / elapsed
 
 
+def time_trainer_vec(cfg: SwarmConfig, worlds: int, steps: int) -> float | None:
+    try:
+        from mjswarm_train.vec_env import SwarmVecEnv
+    except ImportError:
+        return None
+    vec = SwarmVecEnv(cfg, worlds)
+    vec.seed(0)
+    vec.reset()
+    actions = np.random.default_rng(0).uniform(-0.4, 0.5, (16, vec.num_envs, 4)).astype(
+        np.float32)
+    start = time.perf_counter()
+    for t in range(steps):
+        vec.step(actions[t % 16])
+    elapsed = time.perf_counter() - start
+    vec.close()
+    return steps * vec.num_envs / elapsed
+
+
 def measure(n: int, args: argparse.Namespace) -> dict:
     cfg = config_for(n, args.episode_steps)
     # Keep every measurement about equally long: fewer steps for big batches.
@@ -103,6 +123,9 @@ def measure(n: int, args: argparse.Namespace) -> dict:
             "supersuit": lambda: time_supersuit(cfg, max(20, budget // n))}
     for b in args.worlds:
         runs[f"core/B={b}"] = (lambda b=b: time_core(cfg, b, max(20, budget // (n * b))))
+    trainer_b = max(args.worlds)
+    runs[f"trainer/B={trainer_b}"] = lambda: time_trainer_vec(
+        cfg, trainer_b, max(20, budget // (n * trainer_b)))
     samples: dict[str, list[float]] = {k: [] for k in runs}
     for _ in range(args.repeats):                      # interleaved repeats
         for name, fn in runs.items():
