@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import crazyflie as cf
+from . import observations
 
 UNIFORMS = 7            # random numbers per drone and control step: jitter 3, omega dir 3, magnitude 1
 
@@ -23,28 +24,29 @@ def downwash_wrench(position: np.ndarray, rotation: np.ndarray, uniforms: np.nda
 
     position: [B, N, 3] (m); rotation: [B, N, 3, 3] body->world; uniforms: [B, N, 7] in
     [0, 1) drawn from each world's generator (the noise of the drone being pushed).
+    The cylinder test is dense ([B, N, N] from one matmul); the push is evaluated only for
+    the few pairs inside a cylinder.
     """
-    up = rotation[..., :, 2]                                              # [B, N, 3]: z_i
-    rel = position[:, None, :, :] - position[:, :, None, :]                # [B, i, j, 3]: j - i
-    along = np.einsum("bijk,bik->bij", rel, up)
-    dist2 = np.einsum("bijk,bijk->bij", rel, rel)
-    across2 = np.maximum(dist2 - along * along, 0.0)
-    inside = (along < 0.0) & (along > -length) & (across2 < radius * radius)
-    n = position.shape[1]
-    inside[:, np.arange(n), np.arange(n)] = False
-    affected = inside.any(axis=1)                                          # [B, j]
+    up = rotation[..., :, 2]                                               # [B, N, 3]: z_i
+    # along[b, i, j] = (p_j - p_i) . z_i, the depth of j below (negative) or above i
+    along = up @ np.swapaxes(position, 1, 2) - np.einsum("bik,bik->bi", up, position)[..., None]
+    dist = observations.pairwise_distance(position)                        # inf on i == j
+    inside = (along < 0.0) & (along > -length) & (dist * dist - along * along < radius ** 2)
     wrench = np.zeros(position.shape[:2] + (6,))
-    if not affected.any():
+    affected = inside.any(axis=1)                                          # [B, j]
+    w, i, j = np.nonzero(inside)
+    if len(w) == 0:
         return wrench, affected
-    u = 2.0 * uniforms - 1.0                                               # [-1, 1)
-    dist = np.sqrt(dist2)
-    accel = np.maximum((7.0 - 10.0 * dist) / 17.0 + 0.03 * u[:, None, :, 6], 1e-6) * inside
-    push = -(up[:, :, None, :] + 0.1 * u[:, None, :, 0:3])                 # [B, i, j, 3]
+    d = dist[w, i, j]
+    u = 2.0 * uniforms[w, j] - 1.0                                         # [P, 7] in [-1, 1)
+    accel = np.maximum((7.0 - 10.0 * d) / 17.0 + 0.03 * u[:, 6], 1e-6)
+    push = -(up[w, i] + 0.1 * u[:, 0:3])
     push /= np.linalg.norm(push, axis=-1, keepdims=True)
-    wrench[..., :3] = cf.MASS * np.einsum("bij,bijk->bjk", accel, push)
-    spin = np.maximum(0.3 * (dist - 1.0) ** 2 + 0.1 * u[:, None, :, 6], 1e-6) * inside
-    axis = u[..., 3:6] / np.maximum(np.linalg.norm(u[..., 3:6], axis=-1, keepdims=True), 1e-9)
-    body_alpha = spin.sum(axis=1)[..., None] * axis                        # [B, j, 3] rad/s^2
-    torque_body = body_alpha * np.asarray(cf.INERTIA)
+    np.add.at(wrench[..., :3], (w, j), cf.MASS * accel[:, None] * push)
+    spin = np.zeros(position.shape[:2])
+    np.add.at(spin, (w, j), np.maximum(0.3 * (d - 1.0) ** 2 + 0.1 * u[:, 6], 1e-6))
+    u_all = 2.0 * uniforms[..., 3:6] - 1.0
+    axis = u_all / np.maximum(np.linalg.norm(u_all, axis=-1, keepdims=True), 1e-9)
+    torque_body = spin[..., None] * axis * np.asarray(cf.INERTIA)          # I * alpha
     wrench[..., 3:] = np.einsum("bjkl,bjl->bjk", rotation, torque_body)
     return wrench, affected
