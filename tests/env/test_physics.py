@@ -16,35 +16,22 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mjswarm_env import SwarmConfig, SwarmCore
+from mjswarm_env import SwarmCore
 from mjswarm_env import crazyflie as cf
-from mjswarm_env.config import NoiseConfig, ObstacleConfig, TimingConfig
+from mjswarm_env.config import NoiseConfig, TimingConfig
+
+from .swarm_helpers import make_core, qpos, qvel
 
 G = 9.81                      # m/s^2, the physical expectation (not read from the package)
 CONTROL_DT = 0.01             # s, 100 Hz control (FACTS.md)
 PHYSICS_DT = 0.005            # s, 200 Hz physics
-QUIET = NoiseConfig(thrust=0.0, sensor=0.0)
 
 
 # ---------------------------------------------------------------------------- helpers
-def make_core(num_drones: int = 1, num_worlds: int = 1, *, density: float = 0.0,
-              noise: NoiseConfig = QUIET, seed: int = 0, **changes) -> SwarmCore:
-    config = SwarmConfig(num_drones=num_drones, noise=noise,
-                         obstacles=ObstacleConfig(density=density), **changes)
-    core = SwarmCore(config, num_worlds=num_worlds)
-    core.reset(seed=seed)
-    return core
 
 
-def qpos(core: SwarmCore, world: int = 0) -> np.ndarray:
-    """[N, 7] view: position (3), quaternion wxyz (4)."""
-    return core.datas[world].qpos[core.index.drone_qpos].reshape(core.num_drones, 7)
 
 
-def qvel(core: SwarmCore, world: int = 0) -> np.ndarray:
-    """[N, 6] view: linear velocity in the world frame (3), angular velocity in the body
-    frame (3)."""
-    return core.datas[world].qvel[core.index.drone_qvel].reshape(core.num_drones, 6)
 
 
 def commands(core: SwarmCore, value) -> np.ndarray:

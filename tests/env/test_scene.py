@@ -18,10 +18,16 @@ import pytest
 
 from mjswarm_env import SwarmConfig, SwarmCore, scene
 from mjswarm_env import crazyflie as cf
-from mjswarm_env.config import NoiseConfig, ObstacleConfig, TimingConfig
+from mjswarm_env.config import ObstacleConfig, TimingConfig
+
+from .swarm_helpers import qpos, qvel
+from .swarm_helpers import make_core as _make_core
+
+
+def make_core(num_drones: int = 2, **kwargs) -> SwarmCore:
+    return _make_core(num_drones, **kwargs)
 
 ROOM_HALF, ROOM_HEIGHT = 5.0, 10.0       # m (FACTS.md)
-QUIET = NoiseConfig(thrust=0.0, sensor=0.0)
 _OBJ = mujoco.mjtObj
 
 
@@ -43,21 +49,10 @@ def body_geoms(model: mujoco.MjModel, body: int) -> np.ndarray:
     return np.arange(start, start + model.body_geomnum[body])
 
 
-def make_core(num_drones: int = 2, num_worlds: int = 1, *, density: float = 0.0,
-              seed: int = 0, **changes) -> SwarmCore:
-    config = SwarmConfig(num_drones=num_drones, noise=QUIET,
-                         obstacles=ObstacleConfig(density=density), **changes)
-    core = SwarmCore(config, num_worlds=num_worlds)
-    core.reset(seed=seed)
-    return core
 
 
-def qpos(core: SwarmCore, world: int = 0) -> np.ndarray:
-    return core.datas[world].qpos[core.index.drone_qpos].reshape(core.num_drones, 7)
 
 
-def qvel(core: SwarmCore, world: int = 0) -> np.ndarray:
-    return core.datas[world].qvel[core.index.drone_qvel].reshape(core.num_drones, 6)
 
 
 @pytest.fixture(scope="module")
