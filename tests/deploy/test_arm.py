@@ -58,9 +58,12 @@ def test_golden_pair_and_instruction_count_on_qemu(arm_build, deploy_policy):
     expected = 2 ** at.ICOUNT_SHIFT * 168e6 / 1e9      # SysTick on the 168 MHz core clock
     assert abs(per_instr - expected) / expected < 0.01
     instructions = (infer - empty) / per_instr
+    observe, network = ((int(first[k][0]) - empty) / per_instr
+                        for k in ("ticks_observe", "ticks_network"))
     print(f"qemu netduinoplus2, -icount shift={at.ICOUNT_SHIFT}: golden PASS (obs err "
           f"{obs_err:.3g}, action err {act_err:.3g}); one inference (observation + network "
-          f"+ mapping, 7 neighbours, 12 cylinders) = {instructions:.0f} instructions")
+          f"+ mapping, 7 neighbours, 12 cylinders) = {instructions:.0f} instructions "
+          f"(observation {observe:.0f}, network {network:.0f})")
     assert 1000 < instructions < 200_000
 
 

@@ -42,6 +42,18 @@ static void infer(void)
   mjs_action_to_forces(g_action, 4, g_forces);
 }
 
+static void observe_only(void)
+{
+  mjs_build_observation(&mjs_obs_layout, &mjs_golden_own, mjs_golden_neighbors,
+                        MJS_GOLDEN_NUM_NEIGHBORS, mjs_golden_cylinders,
+                        MJS_GOLDEN_NUM_CYLINDERS, g_obs);
+}
+
+static void network_only(void)
+{
+  (void)mjs_policy_forward(&mjs_policy, g_obs, g_work, g_action);
+}
+
 static void nothing(void)
 {
 }
@@ -92,6 +104,8 @@ int main(void)
   put_u32("ticks_empty", ticks(nothing));
   put_u32("ticks_known", ticks(known));
   put_u32("ticks_infer", ticks(infer));
+  put_u32("ticks_observe", ticks(observe_only));
+  put_u32("ticks_network", ticks(network_only));
   semihost_write(ok ? "golden=PASS\n" : "golden=FAIL\n");
   return ok ? 0 : 1;
 }
