@@ -55,7 +55,6 @@ class SwarmVecEnv(VecEnv):
         self._returns = np.zeros((num_worlds, self.num_drones))
         self._lengths = np.zeros(num_worlds, dtype=np.int64)
         self._start_time = time.time()
-        self._prev_contacts: tuple[np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ curriculum
     @property
@@ -78,7 +77,6 @@ class SwarmVecEnv(VecEnv):
         if self.replay is not None:
             worlds = np.arange(self.num_worlds)
             self.replay.on_episode_start(self.core, worlds, np.zeros(self.num_worlds, bool))
-        self._prev_contacts = self._contacts()
         return obs.reshape(self.num_envs, -1)
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
@@ -99,7 +97,9 @@ class SwarmVecEnv(VecEnv):
         self._lengths += 1
         self.stats.add_step(reward, info["terms"], obs[..., self._altitude] < FLOOR_HEIGHT)
         if self.replay is not None:
-            self.replay.on_step(self.core, self._new_collisions())
+            # a drone-drone or drone-cylinder contact started this step, per world
+            started = (info["new_drone_collisions"] > 0) | (info["new_obstacle_collisions"] > 0)
+            self.replay.on_step(self.core, started.any(axis=1))
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         dones = np.repeat(done, n)
         if done.any():
@@ -139,28 +139,14 @@ class SwarmVecEnv(VecEnv):
                                          np.isin(worlds, list(restored)))
         self._returns[worlds] = 0.0
         self._lengths[worlds] = 0
-        self._prev_contacts = self._contacts()
         return obs
-
-    # ------------------------------------------------------------------ collisions
-    def _contacts(self) -> tuple[np.ndarray, np.ndarray]:
-        a = self.core.arrays
-        return a["drone_contact"].copy(), a["obstacle_contact"].copy()
-
-    def _new_collisions(self) -> np.ndarray:
-        """[B] bool: a drone-drone or drone-cylinder contact started this step."""
-        drone, obstacle = self._contacts()
-        prev_d, prev_o = self._prev_contacts
-        self._prev_contacts = (drone, obstacle)
-        return (drone & ~prev_d).any(axis=(1, 2)) | (obstacle & ~prev_o).any(axis=(1, 2))
 
     # ------------------------------------------------------------------ state
     def state_dict(self) -> dict[str, Any]:
         """Every world's snapshot plus the episode accumulators (for trainer checkpoints)."""
         return {"worlds": [self.core.snapshot(w) for w in range(self.num_worlds)],
                 "returns": self._returns.copy(), "lengths": self._lengths.copy(),
-                "collision_scale": self.core.collision_scale,
-                "prev_contacts": self._prev_contacts}
+                "collision_scale": self.core.collision_scale}
 
     def load_state_dict(self, state: dict[str, Any]) -> np.ndarray:
         """Restore ``state_dict()``; returns the current observations [B * N, D]."""
@@ -171,7 +157,6 @@ class SwarmVecEnv(VecEnv):
         self._returns[:] = state["returns"]
         self._lengths[:] = state["lengths"]
         self.core.collision_scale = state["collision_scale"]
-        self._prev_contacts = state["prev_contacts"]
         return obs.reshape(self.num_envs, -1)
 
     # ------------------------------------------------------------------ VecEnv plumbing
