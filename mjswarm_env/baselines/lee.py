@@ -8,20 +8,13 @@ four normalised rotor commands. Vectorised over [B, N]; no per-drone loop.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..controller import WorldState
+from ..validation import number
 from .attitude import AttitudeGains, attitude_thrust_to_commands
-
-
-def _positive(owner: str, name: str, value: object, hi: float) -> None:
-    if (isinstance(value, bool) or not isinstance(value, (int, float))
-            or not math.isfinite(value) or not 0.0 < value <= hi):
-        raise ValueError(f"{owner}.{name} = {value!r} is invalid; allowed: a number in "
-                         f"(0, {hi}]")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -37,11 +30,11 @@ class LeeGains(AttitudeGains):
     def __post_init__(self) -> None:
         super().__post_init__()
         name = type(self).__name__
-        _positive(name, "position", self.position, 1e3)
-        _positive(name, "velocity", self.velocity, 1e3)
-        _positive(name, "max_position_error", self.max_position_error, 100.0)
-        _positive(name, "max_horizontal_accel", self.max_horizontal_accel, 50.0)
-        _positive(name, "max_vertical_accel", self.max_vertical_accel, 9.81)
+        number(name, "position", self.position, 0.0, 1e3, lo_open=True)
+        number(name, "velocity", self.velocity, 0.0, 1e3, lo_open=True)
+        number(name, "max_position_error", self.max_position_error, 0.0, 100.0, lo_open=True)
+        number(name, "max_horizontal_accel", self.max_horizontal_accel, 0.0, 50.0, lo_open=True)
+        number(name, "max_vertical_accel", self.max_vertical_accel, 0.0, 9.81, lo_open=True)
 
 
 def clamp_norm(x: np.ndarray, limit: float | np.ndarray) -> np.ndarray:

@@ -23,18 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..controller import WorldState
+from ..validation import number
 from . import barriers
 from .lee import AccelerationTracker, LeeGains, clamp_norm
 from .qp import make_solver
-
-
-def _check(name: str, value: object, lo: float, hi: float, lo_open: bool = True) -> None:
-    bad = (isinstance(value, bool) or not isinstance(value, (int, float))
-           or not math.isfinite(value) or value > hi or value < lo
-           or (lo_open and value == lo))
-    if bad:
-        raise ValueError(f"SBCConfig.{name} = {value!r} is invalid; allowed: a number in "
-                         f"{'(' if lo_open else '['}{lo}, {hi}]")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -56,17 +48,17 @@ class SBCConfig:
     solver: str = "daqp"               # QP back-end (``qp.make_solver``)
 
     def __post_init__(self) -> None:
-        _check("a_max", self.a_max, 0.0, 9.0)
-        _check("gamma", self.gamma, 0.0, 1e3)
-        _check("safety_radius", self.safety_radius, 0.0, 2.0)
-        _check("sensing_range", self.sensing_range, 0.0, 100.0)
-        _check("obstacle_range", self.obstacle_range, 0.0, 100.0)
-        _check("position_gain", self.position_gain, 0.0, 1e3)
-        _check("velocity_gain", self.velocity_gain, 0.0, 1e3)
-        _check("max_position_error", self.max_position_error, 0.0, 100.0)
-        _check("brake_time", self.brake_time, 0.0, 10.0)
-        _check("min_margin", self.min_margin, 0.0, 1.0)
-        _check("tolerance", self.tolerance, 0.0, 1.0, lo_open=False)
+        number("SBCConfig", "a_max", self.a_max, 0.0, 9.0, lo_open=True)
+        number("SBCConfig", "gamma", self.gamma, 0.0, 1e3, lo_open=True)
+        number("SBCConfig", "safety_radius", self.safety_radius, 0.0, 2.0, lo_open=True)
+        number("SBCConfig", "sensing_range", self.sensing_range, 0.0, 100.0, lo_open=True)
+        number("SBCConfig", "obstacle_range", self.obstacle_range, 0.0, 100.0, lo_open=True)
+        number("SBCConfig", "position_gain", self.position_gain, 0.0, 1e3, lo_open=True)
+        number("SBCConfig", "velocity_gain", self.velocity_gain, 0.0, 1e3, lo_open=True)
+        number("SBCConfig", "max_position_error", self.max_position_error, 0.0, 100.0, lo_open=True)
+        number("SBCConfig", "brake_time", self.brake_time, 0.0, 10.0, lo_open=True)
+        number("SBCConfig", "min_margin", self.min_margin, 0.0, 1.0, lo_open=True)
+        number("SBCConfig", "tolerance", self.tolerance, 0.0, 1.0)
         for name in ("room_low", "room_high"):
             v = getattr(self, name)
             if not (isinstance(v, tuple) and len(v) == 3 and all(
