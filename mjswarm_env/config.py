@@ -39,19 +39,44 @@ SHAPED_TERMS = ("distance", "effort", "floor", "orientation", "spin")
 COLLISION_TERMS = ("proximity", "drone_collision", "obstacle_collision")
 
 
+def count_for(density: float) -> int:
+    """Occupied cells of the 64 for a density: int(64 * density)."""
+    return int(64 * density + 1e-9)
+
+
 @dataclass(frozen=True, kw_only=True)
 class ObstacleConfig:
-    """Floor-to-ceiling cylinders on the cells of the central 8 x 8 m grid."""
+    """Floor-to-ceiling cylinders on the cells of the central 8 x 8 m grid.
+
+    With ``density_range`` / ``size_range`` each episode draws its density / diameter
+    uniformly from the range instead (training-time randomisation); the scene then holds
+    the largest count and parks the unused cylinders far outside the room.
+    """
     density: float = 0.2          # fraction of the 64 cells occupied: int(64 * density)
     size: float = 0.6             # m, cylinder diameter
+    density_range: tuple[float, float] | None = None
+    size_range: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         _number("obstacles", "density", self.density, 0.0, 1.0)
         _number("obstacles", "size", self.size, 0.05, 0.95)
+        if self.density_range is not None:
+            _interval("obstacles", "density_range", self.density_range, 0.0, 1.0)
+        if self.size_range is not None:
+            _interval("obstacles", "size_range", self.size_range, 0.05, 0.95)
 
     @property
     def count(self) -> int:
-        return int(64 * self.density + 1e-9)
+        """Cylinders in the scene: the largest count an episode can draw."""
+        density = self.density if self.density_range is None else self.density_range[1]
+        return count_for(density)
+
+    def draw(self, rng: np.random.Generator) -> tuple[int, float]:
+        """(cylinder count, radius in m) of one episode; no draw without ranges."""
+        count = self.count if self.density_range is None else \
+            count_for(rng.uniform(*self.density_range))
+        size = self.size if self.size_range is None else rng.uniform(*self.size_range)
+        return count, 0.5 * size
 
     @property
     def radius(self) -> float:

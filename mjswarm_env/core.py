@@ -21,7 +21,7 @@ from . import crazyflie as cf
 from .config import SwarmConfig
 from .controller import WorldState
 from .physics import BatchedPhysics
-from .scene import build_model
+from .scene import PARKED, build_model
 
 SENSOR_SIGMA = np.array([cf.SENSOR_NOISE_POS] * 3 + [cf.SENSOR_NOISE_VEL] * 3
                         + [cf.SENSOR_NOISE_GYRO] * 3)
@@ -64,7 +64,8 @@ class SwarmCore:
             "motor": np.zeros((b, n, 4)), "noise": np.zeros((b, n, 4)),
             "goal": np.zeros((b, n, 3)), "goal_radius": np.zeros(b),
             "obstacle_xy": np.zeros((b, m, 2)),
-            "obstacle_cells": np.zeros((b, m), dtype=np.int64),
+            "obstacle_cells": np.zeros((b, m), dtype=np.int64),    # -1: parked
+            "obstacle_count": np.zeros(b, dtype=np.int64),
             "scenario_state": np.zeros((b, scenarios.STATE_SIZE)),
             "obstacle_radius": np.full((b, m), self.config.obstacles.radius),
             "step": np.zeros(b, dtype=np.int64), "last_pos": np.zeros((b, n, 3)),
@@ -141,16 +142,22 @@ class SwarmCore:
     def _reset_world(self, b: int) -> None:
         cfg, rng, a, n = self.config, self._rngs[b], self.arrays, self.num_drones
         name = scenarios.draw(cfg.scenario.name, rng)
-        occupied = arena.sample_obstacle_cells(rng, self.index.num_obstacles)
+        count, obstacle_radius = cfg.obstacles.draw(rng)
+        occupied = arena.sample_obstacle_cells(rng, count)
         centers = arena.CELL_CENTERS[occupied]
         spawn = arena.sample_points(rng, arena.free_cells(occupied), n, cfg.scenario.spawn_z,
                                     cfg.scenario.spawn_jitter)
-        a["obstacle_cells"][b] = occupied
+        a["obstacle_count"][b] = count
+        a["obstacle_cells"][b] = -1
+        a["obstacle_cells"][b, :count] = occupied
+        a["obstacle_xy"][b] = PARKED[:2]
+        a["obstacle_xy"][b, :count] = centers
+        a["obstacle_radius"][b] = obstacle_radius
         a["step"][b] = 0
         goals, radius = scenarios.SCENARIOS[name].start(self._world_view(b))
         yaw = rng.uniform(-np.pi, np.pi, n)
         quat = np.column_stack([np.cos(yaw / 2), np.zeros((n, 2)), np.sin(yaw / 2)])
-        self.physics.reset_world(b, spawn, quat, goals, centers)
+        self.physics.reset_world(b, spawn, quat, goals, centers, obstacle_radius)
         self._scenario[b] = name
         for key, value in metrics.metric_arrays(1, n, cfg.metrics.goal_window).items():
             a[key][b] = value[0]
@@ -158,7 +165,6 @@ class SwarmCore:
         a["motor"][b] = cf.HOVER_COMMAND
         a["noise"][b] = 0.0
         a["goal"][b], a["goal_radius"][b] = goals, radius
-        a["obstacle_xy"][b] = centers
         a["last_pos"][b] = spawn
         a["drone_contact"][b] = False
         a["obstacle_contact"][b] = False
@@ -206,8 +212,9 @@ class SwarmCore:
     def _world_view(self, b: int) -> scenarios.WorldView:
         a = self.arrays
         return scenarios.WorldView(
-            rng=self._rngs[b], occupied=a["obstacle_cells"][b],
-            obstacle_radius=self.config.obstacles.radius, num_drones=self.num_drones,
+            rng=self._rngs[b], occupied=a["obstacle_cells"][b, :a["obstacle_count"][b]],
+            obstacle_radius=float(a["obstacle_radius"][b, 0]) if len(a["obstacle_radius"][b])
+            else self.config.obstacles.radius, num_drones=self.num_drones,
             config=self.config.scenario, control_dt=self.config.timing.control_dt,
             step=int(a["step"][b]), state=a["scenario_state"][b])
 
@@ -279,8 +286,9 @@ class SwarmCore:
             blocks.append(observations.obstacle_sdf(grid, cfg.sdf_clip))
         else:
             centre = observations.surface_distance(xy[:, :, None], centers, radius)[..., 0, :]
+            present = np.arange(centers.shape[1]) < a["obstacle_count"][:, None]
             blocks.append(observations.nearest_obstacles(xy, centers, radius, centre,
-                                                         cfg.num_obstacles))
+                                                         cfg.num_obstacles, present))
         obs = np.concatenate(blocks, axis=-1).astype(np.float32)
         rel_goal = pos - a["goal"]
         geometry = {"position": pos, "rel_goal": rel_goal, "omega": omega, "rotation": rot,
@@ -345,7 +353,9 @@ class SwarmCore:
     def restore(self, snap: WorldSnapshot, world: int = 0) -> np.ndarray:
         """Make ``snap`` the current state of ``world``; returns the observation [N, D] it
         had then. The next ``step`` continues exactly as it did after the snapshot."""
-        self.physics.set_state(world, snap.physics)
+        radius = snap.arrays["obstacle_radius"]
+        self.physics.set_state(world, snap.physics,
+                               float(radius[0]) if len(radius) else self.config.obstacles.radius)
         for key, value in snap.arrays.items():
             self.arrays[key][world] = value
         self._rngs[world].bit_generator.state = copy.deepcopy(snap.rng_state)

@@ -134,12 +134,14 @@ def obstacle_sdf(grid_distance: np.ndarray, clip: float) -> np.ndarray:
 
 
 def nearest_obstacles(position_xy: np.ndarray, centers: np.ndarray, radius: np.ndarray,
-                      centre_distance: np.ndarray, count: int) -> np.ndarray:
+                      centre_distance: np.ndarray, count: int,
+                      present: np.ndarray | None = None) -> np.ndarray:
     """Ablation block [B, N, 3 * count]: the ``count`` nearest cylinders by surface
     distance, nearest first (ties by lower index), each (axis x - own x, axis y - own y,
-    radius) in metres; slots beyond the M cylinders are zeros.
+    radius) in metres; slots beyond the cylinders present are zeros.
 
-    centre_distance: [B, N, M] surface distance of each drone's centre (``surface_distance``).
+    centre_distance: [B, N, M] surface distance of each drone's centre (``surface_distance``);
+    present: [B, M] which cylinders stand in the room (parked ones are far and sort last).
     """
     b, n, m = centre_distance.shape
     block = np.zeros((b, n, count, 3))
@@ -149,4 +151,6 @@ def nearest_obstacles(position_xy: np.ndarray, centers: np.ndarray, radius: np.n
         world = np.arange(b)[:, None, None]
         block[..., :used, :2] = centers[world, order] - position_xy[:, :, None, :]
         block[..., :used, 2] = radius[world, order]
+        if present is not None:
+            block[..., :used, :] *= present[world, order][..., None]
     return block.reshape(b, n, 3 * count)

@@ -16,7 +16,7 @@ import copy
 import mujoco
 import numpy as np
 
-from .scene import SceneIndex, place_obstacles
+from .scene import SceneIndex, place_obstacles, size_obstacles
 
 _INSTABILITY = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC,
                                  mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -90,11 +90,13 @@ class BatchedPhysics:
 
     # ------------------------------------------------------------------ episodes
     def reset_world(self, b: int, position: np.ndarray, quat: np.ndarray,
-                    goals: np.ndarray, obstacle_xy: np.ndarray) -> None:
+                    goals: np.ndarray, obstacle_xy: np.ndarray, radius: float) -> None:
         """Start world b: drones at rest at ``position`` [N, 3] with attitude ``quat``
-        [N, 4] (w, x, y, z), goal markers at ``goals`` [N, 3], cylinders on ``obstacle_xy``."""
+        [N, 4] (w, x, y, z), goal markers at ``goals`` [N, 3], cylinders of ``radius`` (m)
+        on ``obstacle_xy`` [m, 2] (the rest parked)."""
         model, data = self.models[b], self.datas[b]
         mujoco.mj_resetData(model, data)
+        size_obstacles(model, self.index, radius)
         place_obstacles(data, self.index, obstacle_xy)
         self._qpos[b][:, :3] = position
         self._qpos[b][:, 3:] = quat
@@ -114,8 +116,11 @@ class BatchedPhysics:
         mujoco.mj_getState(model, data, state, STATE_SPEC)
         return state
 
-    def set_state(self, b: int, state: np.ndarray) -> None:
+    def set_state(self, b: int, state: np.ndarray, radius: float) -> None:
+        """Restore world b's ``get_state`` (cylinder positions included) and the cylinders'
+        radius (m), which lives in the world's model."""
         model, data = self.models[b], self.datas[b]
+        size_obstacles(model, self.index, radius)
         mujoco.mj_setState(model, data, state, STATE_SPEC)
         mujoco.mj_forward(model, data)
         self._clear_warnings(b)

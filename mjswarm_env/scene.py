@@ -188,7 +188,21 @@ def build_model(config: SwarmConfig) -> tuple[mujoco.MjModel, SceneIndex]:
     return model, index
 
 
+PARKED = (1000.0, 1000.0, -100.0)   # m, where unused cylinders wait (no contact, no SDF)
+
+
 def place_obstacles(data: mujoco.MjData, index: SceneIndex, centers: np.ndarray) -> None:
-    """Stand the pre-made cylinders on xy ``centers`` [M, 2] (metres), floor to ceiling."""
-    data.mocap_pos[index.obstacle_mocap, :2] = centers
-    data.mocap_pos[index.obstacle_mocap, 2] = arena.ROOM_HEIGHT / 2
+    """Stand the first len(centers) pre-made cylinders on xy ``centers`` [m, 2] (metres),
+    floor to ceiling, and park the others far outside the room."""
+    m = len(centers)
+    data.mocap_pos[index.obstacle_mocap[:m], :2] = centers
+    data.mocap_pos[index.obstacle_mocap[:m], 2] = arena.ROOM_HEIGHT / 2
+    data.mocap_pos[index.obstacle_mocap[m:]] = PARKED
+
+
+def size_obstacles(model: mujoco.MjModel, index: SceneIndex, radius: float) -> None:
+    """Give every cylinder of ``model`` the radius ``radius`` (m), bounding volumes too."""
+    g, half_h = index.obstacle_geoms, arena.ROOM_HEIGHT / 2
+    model.geom_size[g, 0] = radius
+    model.geom_rbound[g] = np.hypot(radius, half_h)
+    model.geom_aabb[g, 3:5] = radius

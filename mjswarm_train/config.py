@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from mjswarm_env import SwarmConfig
 from mjswarm_env.config import DEFAULT_REWARD_WEIGHTS, ObservationConfig, RewardConfig
@@ -43,7 +43,9 @@ class EnvSection:
     default); ``shaping_scale`` multiplies the shaped terms (the paper: 0.005).
     ``observation``: further ``mjswarm_env.config.ObservationConfig`` fields (e.g. the
     ablations ``neighbor_obs``, ``neighbor_range``, ``obstacle_obs``, ``num_obstacles``),
-    validated by the env.
+    validated by the env. ``obstacle_density_range`` / ``obstacle_size_range``: draw each
+    training episode's density / diameter uniformly from ``[low, high]`` (the curriculum's
+    optional randomisation); evaluation uses the fixed ``obstacle_density`` / ``_size``.
     """
     num_drones: int = 8
     num_neighbors: int = 2
@@ -56,8 +58,14 @@ class EnvSection:
     reward_weights: Mapping[str, float] = field(default_factory=dict)
     shaping_scale: float = 0.005
     observation: Mapping[str, Any] = field(default_factory=dict)
+    obstacle_density_range: Sequence[float] | None = None
+    obstacle_size_range: Sequence[float] | None = None
 
     def __post_init__(self) -> None:
+        for name in ("obstacle_density_range", "obstacle_size_range"):
+            value = getattr(self, name)
+            if isinstance(value, (list, tuple)):
+                object.__setattr__(self, name, tuple(value))
         if not isinstance(self.observation, Mapping):
             _fail("env", "observation", self.observation,
                   "a mapping of mjswarm_env ObservationConfig fields")
@@ -82,6 +90,10 @@ class EnvSection:
             collision_scale=1.0)
         changes: dict[str, Any] = {"reward": RewardConfig(
             weights=dict(self.reward_weights), shaping_scale=self.shaping_scale)}
+        if self.obstacle_density_range is not None or self.obstacle_size_range is not None:
+            changes["obstacles"] = dataclasses.replace(
+                base.obstacles, density_range=self.obstacle_density_range,
+                size_range=self.obstacle_size_range)
         if self.observation:
             known = {f.name for f in dataclasses.fields(ObservationConfig)}
             bad = sorted(set(self.observation) - known)
@@ -310,8 +322,10 @@ class TrainConfig:
                   "VecEnv's snapshot access)")
 
     def eval_swarm_config(self) -> SwarmConfig:
-        """The env of evaluations: the training env, with ``run.eval_episode_steps``."""
-        env = self.env
+        """The env of evaluations: the training env with ``run.eval_episode_steps`` and
+        the fixed obstacle density and size (no per-episode randomisation)."""
+        env = dataclasses.replace(self.env, obstacle_density_range=None,
+                                  obstacle_size_range=None)
         if self.run.eval_episode_steps:
             env = dataclasses.replace(env, episode_steps=self.run.eval_episode_steps)
         return env.swarm_config()

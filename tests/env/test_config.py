@@ -48,6 +48,10 @@ def interval_cases(factory, name):
 BAD_VALUES = [
     *real_cases(ObstacleConfig, "density", -0.1, 1.01),
     *real_cases(ObstacleConfig, "size", 0.0, -0.6, 1.0),        # diameter < a 1 m cell
+    (ObstacleConfig, "density_range", (0.5, 0.2)),
+    (ObstacleConfig, "density_range", (0.1, 1.5)),
+    (ObstacleConfig, "size_range", (0.3, 1.2)),
+    (ObstacleConfig, "size_range", [0.3, 0.6]),
     *int_cases(ObservationConfig, "num_neighbors", -1, 128),
     *real_cases(ObservationConfig, "rel_pos_clip", 0.0, -1.0),
     *real_cases(ObservationConfig, "rel_vel_clip", 0.0, -1.0),

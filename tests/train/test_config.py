@@ -110,3 +110,14 @@ def test_cli_print_config_and_errors(capsys):
 def test_cli_resume_needs_a_run_dir(tmp_path, capsys):
     assert cli.main(["--resume", str(tmp_path)]) == 2
     assert "not a run directory" in capsys.readouterr().err
+
+
+def test_obstacle_randomisation_reaches_the_env_for_training_only():
+    from mjswarm_train.presets import resolve
+    cfg = resolve(preset="cpu", overrides=["env.obstacle_density_range=[0.1, 0.4]",
+                                           "env.obstacle_size_range=[0.4, 0.8]"])
+    obstacles = cfg.env.swarm_config().obstacles
+    assert obstacles.density_range == (0.1, 0.4) and obstacles.size_range == (0.4, 0.8)
+    assert cfg.eval_swarm_config().obstacles.density_range is None
+    with pytest.raises(ValueError, match="density_range"):
+        resolve(preset="cpu", overrides=["env.obstacle_density_range=[0.5, 0.1]"])
