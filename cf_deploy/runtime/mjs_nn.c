@@ -24,16 +24,21 @@ void mjs_dense(const mjs_dense_t *layer, const float *x, float *y)
   }
 }
 
-/* tanh through expm1f: t / (t + 2) with t = e^(2x) - 1, accurate near 0 (no cancellation)
- * and about half the instructions of newlib's tanhf on the Cortex-M4; saturates past
- * |x| = 9, where tanh is 1 to float precision. */
+/* tanh as x P(x^2) / Q(x^2), degree 4 over 4, fitted (Sanathanan-Koerner least squares)
+ * on [0, 9]; beyond 9 tanh is 1 to float precision. Max abs error 3.3e-7 in float, ten
+ * multiply-adds and one division: about a tenth of newlib's tanhf on the Cortex-M4, where
+ * the network's tanh calls were most of its instructions. */
 static float mjs_tanh(float x)
 {
-  float t;
   if (x > 9.0f) return 1.0f;
   if (x < -9.0f) return -1.0f;
-  t = expm1f(2.0f * x);
-  return t / (t + 2.0f);
+  const float s = x * x;
+  const float p = 1.0f + s * (0.133924276f + s * (0.0035091287f + s * (2.08318615e-05f
+                  + s * 1.36632989e-08f)));
+  const float q = 1.0f + s * (0.46725747f + s * (0.0259284992f + s * (0.000330777693f
+                  + s * 7.90288937e-07f)));
+  const float y = x * p / q;
+  return y > 1.0f ? 1.0f : (y < -1.0f ? -1.0f : y);
 }
 
 int mjs_activate(int activation, float *x, int n)
