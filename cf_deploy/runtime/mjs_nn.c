@@ -5,22 +5,33 @@
 
 void mjs_dense(const mjs_dense_t *layer, const float *x, float *y)
 {
+  /* Four output rows per pass: each input is loaded once for four rows and the per-row
+   * set-up is paid a quarter as often (the layers here are 4 to 16 wide); the four
+   * accumulators are independent multiply-add chains on the Cortex-M4's FPU. */
+  const int n = layer->in, out = layer->out;
   const float *w = layer->weight;
-  const int n = layer->in;
-  for (int o = 0; o < layer->out; ++o) {
-    /* four partial sums: fewer loop branches on the M4 and independent FMA chains */
-    float a0 = layer->bias[o], a1 = 0.0f, a2 = 0.0f, a3 = 0.0f;
-    int i = 0;
-    for (; i + 4 <= n; i += 4, w += 4) {
-      a0 += w[0] * x[i];
-      a1 += w[1] * x[i + 1];
-      a2 += w[2] * x[i + 2];
-      a3 += w[3] * x[i + 3];
+  int o = 0;
+  for (; o + 4 <= out; o += 4) {
+    const float *w0 = w + o * n, *w1 = w0 + n, *w2 = w1 + n, *w3 = w2 + n;
+    float a0 = layer->bias[o], a1 = layer->bias[o + 1];
+    float a2 = layer->bias[o + 2], a3 = layer->bias[o + 3];
+    for (int i = 0; i < n; ++i) {
+      const float xi = x[i];
+      a0 += w0[i] * xi;
+      a1 += w1[i] * xi;
+      a2 += w2[i] * xi;
+      a3 += w3[i] * xi;
     }
-    for (; i < n; ++i, ++w) {
-      a0 += w[0] * x[i];
-    }
-    y[o] = (a0 + a1) + (a2 + a3);
+    y[o] = a0;
+    y[o + 1] = a1;
+    y[o + 2] = a2;
+    y[o + 3] = a3;
+  }
+  for (; o < out; ++o) {
+    const float *w0 = w + o * n;
+    float a0 = layer->bias[o];
+    for (int i = 0; i < n; ++i) a0 += w0[i] * x[i];
+    y[o] = a0;
   }
 }
 
@@ -104,15 +115,12 @@ void mjs_attention(const mjs_attention_t *att, const float *tokens, int num_toke
   const int e = att->embed, t = num_tokens;
   const int head_dim = e / att->heads;
   const float scale = 1.0f / sqrtf((float)head_dim);
-  float *q = work, *k = work + t * e, *v = work + 2 * t * e, *ctx = work + 3 * t * e;
-  const mjs_dense_t wq = {e, e, att->in_weight, att->in_bias};
-  const mjs_dense_t wk = {e, e, att->in_weight + e * e, att->in_bias + e};
-  const mjs_dense_t wv = {e, e, att->in_weight + 2 * e * e, att->in_bias + 2 * e};
-  for (int i = 0; i < t; ++i) {
-    mjs_dense(&wq, tokens + i * e, q + i * e);
-    mjs_dense(&wk, tokens + i * e, k + i * e);
-    mjs_dense(&wv, tokens + i * e, v + i * e);
-  }
+  /* One [3e x e] projection per token (torch's packed in_proj): row i of qkv holds
+   * q_i (e), k_i (e), v_i (e); the stride between tokens is 3e. */
+  float *qkv = work, *ctx = work + 3 * t * e;
+  const float *q = qkv, *k = qkv + e, *v = qkv + 2 * e;
+  const mjs_dense_t in_proj = {e, 3 * e, att->in_weight, att->in_bias};
+  for (int i = 0; i < t; ++i) mjs_dense(&in_proj, tokens + i * e, qkv + i * 3 * e);
   for (int h = 0; h < att->heads; ++h) {
     const int off = h * head_dim;
     for (int i = 0; i < t; ++i) {
@@ -120,7 +128,7 @@ void mjs_attention(const mjs_attention_t *att, const float *tokens, int num_toke
       float top = -INFINITY, total = 0.0f;
       for (int j = 0; j < t; ++j) {
         float s = 0.0f;
-        for (int d = 0; d < head_dim; ++d) s += q[i * e + off + d] * k[j * e + off + d];
+        for (int d = 0; d < head_dim; ++d) s += q[i * 3 * e + off + d] * k[j * 3 * e + off + d];
         score[j] = s * scale;
         top = score[j] > top ? score[j] : top;
       }
@@ -130,7 +138,7 @@ void mjs_attention(const mjs_attention_t *att, const float *tokens, int num_toke
       }
       for (int d = 0; d < head_dim; ++d) {
         float acc = 0.0f;
-        for (int j = 0; j < t; ++j) acc += score[j] * v[j * e + off + d];
+        for (int j = 0; j < t; ++j) acc += score[j] * v[j * 3 * e + off + d];
         ctx[i * e + off + d] = acc / total;
       }
     }

@@ -93,7 +93,11 @@ void mjs_sdf_block(const mjs_obs_layout_t *layout, const float self_position[3],
       float m = layout->sdf_clip;
       for (int j = 0; j < count; ++j) {
         const float dx = px - cylinders[j].x, dy = py - cylinders[j].y;
-        const float d = sqrtf(dx * dx + dy * dy) - cylinders[j].radius;
+        const float d2 = dx * dx + dy * dy, reach = m + cylinders[j].radius;
+        /* sqrt(d2) - r < m needs d2 < (m + r)^2 with m + r > 0: skip the square root of
+         * every cylinder that cannot lower the minimum (most of them) */
+        if (reach <= 0.0f || d2 >= reach * reach) continue;
+        const float d = sqrtf(d2) - cylinders[j].radius;
         m = d < m ? d : m;
       }
       out[3 * ix + iy] = m;
