@@ -117,3 +117,13 @@ def test_metric_vs_parameter_plot(tmp_path):
     with pytest.raises(ValueError, match="metrics"):
         plots.plot_metric_vs_parameter({"a": (values, rows)}, "num_drones",
                                        tmp_path / "x.png", metrics=("speed",))
+
+
+def test_demo_writes_its_metrics_video_and_plot(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    from mjswarm_env import demo
+    assert demo.main(["--episode-steps", "20", "--num-drones", "2",
+                      "--out", str(tmp_path)]) == 0
+    assert "| hover |" in capsys.readouterr().out
+    for name in ("results.json", "episode0.gif", "trajectory.png"):
+        assert (tmp_path / name).stat().st_size > 1000
