@@ -58,8 +58,8 @@ def test_overrides_apply_in_order_and_parse_yaml():
     ("noequals", ["section.key=value"]),
 ])
 def test_bad_overrides_name_field_and_allowed(override, words):
-    with pytest.raises(ValueError) as err:
-        resolve(preset="cpu", overrides=[override])
+    with pytest.raises(ValueError) as err:     # paper: the attention model (heads checked)
+        resolve(preset="paper", overrides=[override])
     for w in words:
         assert w in str(err.value)
 
